@@ -1,0 +1,1 @@
+"""Baseline planners: DRL-VO and classical reference planners."""

@@ -1,0 +1,1 @@
+"""World model: schema dataclasses, file loader and validation, PEDSIM importer, geometry."""

@@ -1,0 +1,151 @@
+"""The in-memory world model: what a world file describes, as frozen dataclasses.
+
+Everything here is plain data in SI units, world frame x-right / y-up. The loader
+(`crowdnav_bench.world.loader`) validates files into these classes; the simulator, the global
+planner and the renderer only ever read them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+Point = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Extent:
+    """Axis-aligned bounding rectangle of the map (the simulator never leaves it)."""
+
+    xmin: float
+    xmax: float
+    ymin: float
+    ymax: float
+
+    @property
+    def width(self) -> float:
+        return self.xmax - self.xmin
+
+    @property
+    def height(self) -> float:
+        return self.ymax - self.ymin
+
+    def contains(self, x: float, y: float) -> bool:
+        return self.xmin <= x <= self.xmax and self.ymin <= y <= self.ymax
+
+
+@dataclass(frozen=True)
+class Wall:
+    """A polyline of thick straight wall pieces.
+
+    Each piece is a box of the given thickness centred on its segment and extended by half the
+    thickness past both ends, so consecutive pieces close their corners.
+    """
+
+    points: tuple[Point, ...]
+    thickness: float
+
+
+@dataclass(frozen=True)
+class BoxObstacle:
+    """A rectangular static obstacle (furniture, pillars, unmapped boxes)."""
+
+    center: Point
+    size: Point  # (length along the box's own x, length along its y)
+    yaw: float = 0.0
+
+
+@dataclass(frozen=True)
+class DiscObstacle:
+    """A round static obstacle (bins, columns)."""
+
+    center: Point
+    radius: float
+
+
+Obstacle = BoxObstacle | DiscObstacle
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """A named pedestrian waypoint: walk toward (x, y), switch once within `radius`."""
+
+    name: str
+    x: float
+    y: float
+    radius: float
+
+
+@dataclass(frozen=True)
+class PedestrianGroup:
+    """A PEDSIM-style agent cluster.
+
+    Members spawn uniformly in the rectangle `spawn` ± `spread`/2 and walk `route` (waypoint
+    names) in a loop. `weight` is the group's share of the crowd: the world splits a crowd of N
+    pedestrians over its groups in proportion to the weights (largest remainder).
+    """
+
+    spawn: Point
+    spread: Point
+    weight: float
+    route: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Pose:
+    x: float
+    y: float
+    yaw: float = 0.0
+
+
+@dataclass(frozen=True)
+class Region:
+    """An axis-aligned rectangle of free space used for random start/goal sampling."""
+
+    xmin: float
+    xmax: float
+    ymin: float
+    ymax: float
+
+    def contains(self, x: float, y: float) -> bool:
+        return self.xmin <= x <= self.xmax and self.ymin <= y <= self.ymax
+
+
+@dataclass(frozen=True)
+class World:
+    """One validated world: geometry, crowd, robot start, evaluation route, sampling regions."""
+
+    name: str
+    extent: Extent
+    walls: tuple[Wall, ...]
+    obstacles: tuple[Obstacle, ...]
+    unmapped_obstacles: tuple[Obstacle, ...]
+    waypoints: tuple[Waypoint, ...]
+    groups: tuple[PedestrianGroup, ...]
+    robot_start: Pose
+    route: tuple[Point, ...]
+    free_regions: tuple[Region, ...]
+    description: str = ""
+    source: str = field(default="<memory>", compare=False)
+
+    def waypoint(self, name: str) -> Waypoint:
+        for wp in self.waypoints:
+            if wp.name == name:
+                return wp
+        raise KeyError(f"world {self.name!r} has no waypoint named {name!r}")
+
+    def group_sizes(self, num_pedestrians: int) -> list[int]:
+        """Split `num_pedestrians` over the groups in proportion to their weights."""
+        if num_pedestrians < 0:
+            raise ValueError(f"num_pedestrians must be >= 0, got {num_pedestrians}")
+        if not self.groups:
+            if num_pedestrians:
+                raise ValueError(f"world {self.name!r} has no pedestrian groups")
+            return []
+        total = sum(g.weight for g in self.groups)
+        exact = [num_pedestrians * g.weight / total for g in self.groups]
+        sizes = [int(e) for e in exact]
+        # Largest remainder; ties go to the earlier group so the split is deterministic.
+        order = sorted(range(len(exact)), key=lambda i: (-(exact[i] - sizes[i]), i))
+        for i in order[: num_pedestrians - sum(sizes)]:
+            sizes[i] += 1
+        return sizes
