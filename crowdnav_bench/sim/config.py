@@ -1,0 +1,115 @@
+"""Settings of the simulator, one dataclass per part; defaults are the benchmark's (DESIGN.md §4).
+
+Every field is recorded in result files, so changing a default changes the benchmark: bump the
+env version when you do.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields, is_dataclass
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    radius: float = 0.2
+    v_max: float = 1.0  # m/s, forward only
+    v_min: float = 0.0
+    omega_max: float = 2.0  # rad/s
+    accel_max: float = 1.0  # m/s^2, velocity smoother
+    alpha_max: float = 4.0  # rad/s^2, velocity smoother
+
+
+@dataclass(frozen=True)
+class LidarConfig:
+    num_beams: int = 1080
+    fov: float = 1.5 * math.pi  # 270 degrees, centred on the robot's heading
+    range_min: float = 0.1
+    range_max: float = 30.0
+    noise_std: float = 0.0  # metres; seeded from the env's np_random when > 0
+
+    @property
+    def angle_min(self) -> float:
+        return -self.fov / 2.0
+
+    @property
+    def angle_increment(self) -> float:
+        return self.fov / self.num_beams
+
+
+@dataclass(frozen=True)
+class CrowdConfig:
+    """Social-force pedestrians with PEDSIM's Moussaid-Helbing parameters."""
+
+    radius: float = 0.3
+    desired_speed_mean: float = 1.34
+    desired_speed_std: float = 0.26
+    desired_speed_min: float = 0.5
+    desired_speed_max: float = 2.0
+    relaxation_time: float = 0.5  # tau, s
+    force_desired: float = 1.0
+    force_social: float = 5.1
+    force_obstacle: float = 10.0
+    obstacle_sigma: float = 0.2  # m
+    lambda_importance: float = 2.0
+    gamma: float = 0.35
+    n: float = 2.0
+    n_prime: float = 3.0
+    neighbour_cutoff: float = 10.0  # m
+    obstacle_cutoff: float = 2.0  # m; exp(-2/0.2) makes farther walls irrelevant
+    # A neighbour whose interaction factor exp(-d/B) is below this is skipped (saves the
+    # trigonometry; at 1e-3 the skipped push is under 0.005 m/s^2 after the social factor).
+    interaction_threshold: float = 1e-3
+    update_period: float = 0.05  # s, social-force rate (PEDSIM runs at about 25 Hz)
+    react_to_robot: bool = True
+    robot_distance_scale: float = 0.5  # PEDSIM halves the distance to the robot
+    stuck_time: float = 5.0  # s without 0.5 m progress toward the waypoint -> re-route
+    stuck_progress: float = 0.5  # m
+    mass: float = 80.0  # kg, for pymunk contact resolution only
+    navfield_resolution: float = 0.2  # m, geodesic steering field around walls
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    control_period: float = 0.1  # s (10 Hz)
+    physics_dt: float = 0.025  # s
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    lidar: LidarConfig = field(default_factory=LidarConfig)
+    crowd: CrowdConfig = field(default_factory=CrowdConfig)
+    tracking_radius: float = 15.0  # m, pedestrians reported in the observation
+    max_tracked: int = 32
+
+    @property
+    def substeps(self) -> int:
+        n = round(self.control_period / self.physics_dt)
+        if n < 1 or abs(n * self.physics_dt - self.control_period) > 1e-9:
+            raise ValueError(
+                f"control_period {self.control_period} must be a whole multiple of "
+                f"physics_dt {self.physics_dt}"
+            )
+        return n
+
+
+def config_to_dict(cfg) -> dict:
+    """A JSON-ready dict of a (nested) settings dataclass, for result files."""
+    return asdict(cfg)
+
+
+def replace_nested(cfg, **changes):
+    """Copy of a settings dataclass with fields changed; nested ones accept dicts.
+
+    Unknown names raise a ValueError naming the field, so typos in user settings never pass
+    silently.
+    """
+    known = {f.name: f for f in fields(cfg)}
+    values = {}
+    for name, value in changes.items():
+        if name not in known:
+            raise ValueError(
+                f"{type(cfg).__name__} has no setting {name!r}; known: {sorted(known)}"
+            )
+        current = getattr(cfg, name)
+        if is_dataclass(current) and isinstance(value, dict):
+            value = replace_nested(current, **value)
+        values[name] = value
+    return type(cfg)(**{**{n: getattr(cfg, n) for n in known}, **values})

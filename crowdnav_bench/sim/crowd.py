@@ -1,0 +1,132 @@
+"""The crowd's bookkeeping: spawning groups, looping waypoint routes, re-routing when stuck.
+
+Forces live in `social_force`, integration in `physics`; this module decides where each person
+is heading and who they are.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from crowdnav_bench.sim.config import CrowdConfig
+from crowdnav_bench.world.geometry import StaticGeometry, signed_distance
+from crowdnav_bench.world.schema import World
+
+
+class SpawnError(RuntimeError):
+    """The world cannot host the requested crowd."""
+
+
+@dataclass
+class CrowdState:
+    """Per-pedestrian arrays (N rows)."""
+
+    group: np.ndarray  # (N,) group index
+    route_pos: np.ndarray  # (N,) position within the group's route
+    waypoint: np.ndarray  # (N,) current waypoint index into Crowd.targets
+    desired_speed: np.ndarray  # (N,)
+    best_dist: np.ndarray  # (N,) closest distance to the current waypoint so far
+    stuck_for: np.ndarray  # (N,) seconds without progress toward the current waypoint
+
+
+class Crowd:
+    def __init__(self, world: World, cfg: CrowdConfig, geometry: StaticGeometry):
+        self.world = world
+        self.cfg = cfg
+        self.geometry = geometry
+        names = [wp.name for wp in world.waypoints]
+        self.targets = np.array([[wp.x, wp.y] for wp in world.waypoints], dtype=float).reshape(
+            -1, 2
+        )
+        self.target_radius = np.array([wp.radius for wp in world.waypoints], dtype=float)
+        self.routes = [np.array([names.index(n) for n in g.route], dtype=np.int64) for g in world.groups]
+        self.state: CrowdState | None = None
+
+    # ----------------------------------------------------------------- spawning
+    def spawn(
+        self, num: int, rng: np.random.Generator, keep_clear: np.ndarray, keep_clear_radius: float
+    ) -> np.ndarray:
+        """Positions (num, 2) for a new crowd; the state is reset to match.
+
+        Each group's members are drawn in its spawn rectangle; when it is too small for the group
+        (PEDSIM lets agents overlap, pymunk would not), the rectangle grows step by step. A point
+        is kept only if it is free of walls, of other people, of `keep_clear` (the robot) and in
+        line of sight of the spawn centre, so nobody starts in another room or outside the map.
+        """
+        sizes = self.world.group_sizes(num)
+        r = self.cfg.radius
+        positions: list[np.ndarray] = []
+        groups = []
+        for gi, (group, size) in enumerate(zip(self.world.groups, sizes, strict=True)):
+            centre = np.asarray(group.spawn, dtype=float)
+            half = np.maximum(np.asarray(group.spread, dtype=float) / 2.0, r)
+            placed = 0
+            for _attempt in range(60):
+                cand = centre + rng.uniform(-half, half, size=(64, 2))
+                ok = signed_distance(self.geometry, cand) > r + 0.05
+                ok &= np.linalg.norm(cand - keep_clear, axis=1) > keep_clear_radius + r + 0.3
+                ok &= _visible_from(centre, cand, self.geometry)
+                for p in cand[ok]:
+                    if placed == size:
+                        break
+                    if positions and np.min(np.linalg.norm(np.asarray(positions) - p, axis=1)) < 2 * r + 0.05:
+                        continue
+                    positions.append(p)
+                    groups.append(gi)
+                    placed += 1
+                if placed == size:
+                    break
+                half = half + 0.25
+            if placed < size:
+                raise SpawnError(
+                    f"world {self.world.name!r}: group {gi} spawned only {placed} of {size} "
+                    f"pedestrians around {tuple(centre)}"
+                )
+        pos = np.asarray(positions, dtype=float).reshape(-1, 2)
+        self._reset_state(np.asarray(groups, dtype=np.int64), rng, pos)
+        return pos
+
+    def _reset_state(self, groups: np.ndarray, rng: np.random.Generator, pos: np.ndarray):
+        n = len(groups)
+        speed = rng.normal(self.cfg.desired_speed_mean, self.cfg.desired_speed_std, size=n)
+        speed = np.clip(speed, self.cfg.desired_speed_min, self.cfg.desired_speed_max)
+        route_pos = np.zeros(n, dtype=np.int64)
+        waypoint = np.array([self.routes[g][0] for g in groups], dtype=np.int64)
+        dist = np.linalg.norm(self.targets[waypoint] - pos, axis=1) if n else np.zeros(0)
+        self.state = CrowdState(groups, route_pos, waypoint, speed, dist, np.zeros(n))
+
+    # ----------------------------------------------------------------- routing
+    def update_waypoints(self, pos: np.ndarray, dt: float) -> None:
+        """Advance people who reached their waypoint or made no progress for `stuck_time`."""
+        s = self.state
+        if s is None or len(pos) == 0:
+            return
+        dist = np.linalg.norm(self.targets[s.waypoint] - pos, axis=1)
+        progressed = dist < s.best_dist - self.cfg.stuck_progress
+        s.best_dist = np.where(progressed, dist, s.best_dist)
+        s.stuck_for = np.where(progressed, 0.0, s.stuck_for + dt)
+        advance = (dist < self.target_radius[s.waypoint]) | (s.stuck_for > self.cfg.stuck_time)
+        for i in np.nonzero(advance)[0]:
+            route = self.routes[s.group[i]]
+            s.route_pos[i] = (s.route_pos[i] + 1) % len(route)
+            s.waypoint[i] = route[s.route_pos[i]]
+            s.best_dist[i] = np.linalg.norm(self.targets[s.waypoint[i]] - pos[i])
+            s.stuck_for[i] = 0.0
+
+
+def _visible_from(origin: np.ndarray, points: np.ndarray, geometry: StaticGeometry) -> np.ndarray:
+    """Whether the segment origin -> point crosses no static edge, per point."""
+    edges = geometry.edges
+    if len(points) == 0 or len(edges) == 0:
+        return np.ones(len(points), dtype=bool)
+    p = origin[None, None, :]
+    d = points[:, None, :] - p  # (N, 1, 2)
+    a, e = edges[None, :, :2], edges[None, :, 2:] - edges[None, :, :2]
+    denom = d[..., 0] * e[..., 1] - d[..., 1] * e[..., 0]
+    safe = np.where(np.abs(denom) < 1e-12, np.inf, denom)
+    t = ((a[..., 0] - p[..., 0]) * e[..., 1] - (a[..., 1] - p[..., 1]) * e[..., 0]) / safe
+    u = ((a[..., 0] - p[..., 0]) * d[..., 1] - (a[..., 1] - p[..., 1]) * d[..., 0]) / safe
+    crosses = (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+    return ~crosses.any(axis=1)

@@ -1,0 +1,176 @@
+"""The pymunk world: static walls/obstacles, dynamic pedestrian discs, a kinematic robot disc.
+
+pymunk integrates the pedestrians (their velocities come from the social-force model) and
+resolves every contact, so people never overlap walls or each other. Robot contacts are
+recorded by collision handlers, pedestrians and static geometry apart. Because a kinematic body
+can pass a thin wall between two substeps when driven fast, the robot's motion over each substep
+is also swept against the static edges.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import pymunk
+import pymunk.batch as pb
+
+from crowdnav_bench.sim.social_force import EdgeGrid
+from crowdnav_bench.world.geometry import StaticGeometry
+
+ROBOT, PEDESTRIAN, STATIC = 1, 2, 3
+_STATE = pb.BodyFields.POSITION | pb.BodyFields.VELOCITY
+
+
+@dataclass
+class Contacts:
+    """Robot contacts seen since the last `clear()`."""
+
+    pedestrian: bool = False
+    static: bool = False
+
+    def clear(self) -> None:
+        self.pedestrian = False
+        self.static = False
+
+
+class PhysicsWorld:
+    def __init__(self, geometry: StaticGeometry, robot_radius: float, ped_radius: float, mass):
+        self.space = pymunk.Space()
+        self.space.iterations = 10
+        static = self.space.static_body
+        for quad in geometry.polygons:
+            shape = pymunk.Poly(static, [tuple(p) for p in quad])
+            shape.collision_type = STATIC
+            shape.friction = 0.0
+            self.space.add(shape)
+        for cx, cy, r in geometry.discs:
+            shape = pymunk.Circle(static, float(r), (float(cx), float(cy)))
+            shape.collision_type = STATIC
+            self.space.add(shape)
+        self.robot_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        self.robot_shape = pymunk.Circle(self.robot_body, robot_radius)
+        self.robot_shape.collision_type = ROBOT
+        self.space.add(self.robot_body, self.robot_shape)
+        self.ped_radius = ped_radius
+        self.ped_mass = mass
+        self.ped_bodies: list[pymunk.Body] = []
+        self.contacts = Contacts()
+        self.space.on_collision(ROBOT, PEDESTRIAN, pre_solve=self._touch_pedestrian)
+        self.space.on_collision(ROBOT, STATIC, pre_solve=self._touch_static)
+        self._buffer = pb.Buffer()
+        self._rows: np.ndarray | None = None  # batch row of [robot, ped 0, ped 1, ...]
+
+    def _touch_pedestrian(self, arbiter, space, data) -> None:
+        self.contacts.pedestrian = True
+
+    def _touch_static(self, arbiter, space, data) -> None:
+        self.contacts.static = True
+        arbiter.process_collision = False  # a kinematic body cannot be pushed back anyway
+
+    def set_pedestrians(self, positions: np.ndarray) -> None:
+        """Replace the crowd by discs at `positions` (N, 2), at rest."""
+        for body in self.ped_bodies:
+            self.space.remove(body, *body.shapes)
+        self.ped_bodies = []
+        moment = pymunk.moment_for_circle(self.ped_mass, 0.0, self.ped_radius)
+        for x, y in positions:
+            body = pymunk.Body(self.ped_mass, moment)
+            body.position = (float(x), float(y))
+            shape = pymunk.Circle(body, self.ped_radius)
+            shape.collision_type = PEDESTRIAN
+            shape.friction = 0.0
+            self.space.add(body, shape)
+            self.ped_bodies.append(body)
+        self._map_rows()
+
+    def _map_rows(self) -> None:
+        self._buffer.clear()
+        pb.get_space_bodies(self.space, pb.BodyFields.BODY_ID, self._buffer)
+        ids = np.frombuffer(self._buffer.int_buf(), dtype=np.uintp).copy()
+        row_of = {int(body_id): row for row, body_id in enumerate(ids)}
+        wanted = [self.robot_body.id] + [b.id for b in self.ped_bodies]
+        self._rows = np.array([row_of[i] for i in wanted], dtype=np.int64)
+        self._num_rows = len(ids)
+
+    def place_robot(self, x: float, y: float, yaw: float) -> None:
+        self.robot_body.position = (x, y)
+        self.robot_body.angle = yaw
+        self.robot_body.velocity = (0.0, 0.0)
+        self.robot_body.angular_velocity = 0.0
+        self.space.reindex_shapes_for_body(self.robot_body)
+
+    def pedestrian_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and velocities (N, 2) of the pedestrians, straight from pymunk."""
+        self._buffer.clear()
+        pb.get_space_bodies(self.space, _STATE, self._buffer)
+        rows = np.frombuffer(self._buffer.float_buf(), dtype=np.float64).reshape(-1, 4)
+        state = rows[self._rows[1:]]
+        return state[:, :2].copy(), state[:, 2:].copy()
+
+    def set_velocities(self, ped_velocity: np.ndarray, robot_velocity) -> None:
+        """Write the robot's and every pedestrian's velocity in one batch call."""
+        table = np.zeros((self._num_rows, 2))
+        table[self._rows[0]] = robot_velocity
+        table[self._rows[1:]] = ped_velocity
+        update = pb.Buffer()
+        update.set_float_buf(table.tobytes())
+        pb.set_space_bodies(self.space, pb.BodyFields.VELOCITY, update)
+
+
+@numba.njit(cache=True)
+def swept_hits_static(p0, p1, radius, grid_origin, cell_size, nx, ny, starts, indices, edges, discs):
+    """Whether a disc of `radius` moving from p0 to p1 touches any static surface."""
+    mx, my = 0.5 * (p0[0] + p1[0]), 0.5 * (p0[1] + p1[1])
+    cx = min(max(int((mx - grid_origin[0]) / cell_size), 0), nx - 1)
+    cy = min(max(int((my - grid_origin[1]) / cell_size), 0), ny - 1)
+    cell = cx * ny + cy
+    for k in range(starts[cell], starts[cell + 1]):
+        e = indices[k]
+        if _segment_distance(p0[0], p0[1], p1[0], p1[1], edges[e, 0], edges[e, 1], edges[e, 2],
+                             edges[e, 3]) < radius:  # fmt: skip
+            return True
+    for k in range(discs.shape[0]):
+        d = _point_segment(discs[k, 0], discs[k, 1], p0[0], p0[1], p1[0], p1[1])
+        if d < radius + discs[k, 2]:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def _point_segment(px, py, ax, ay, bx, by):
+    abx, aby = bx - ax, by - ay
+    denom = abx * abx + aby * aby
+    t = 0.0 if denom < 1e-18 else ((px - ax) * abx + (py - ay) * aby) / denom
+    t = min(max(t, 0.0), 1.0)
+    return math.hypot(px - ax - t * abx, py - ay - t * aby)
+
+
+@numba.njit(cache=True)
+def _segment_distance(ax, ay, bx, by, cx, cy, dx, dy):
+    """Distance between segments AB and CD (zero when they cross)."""
+    d1x, d1y, d2x, d2y = bx - ax, by - ay, dx - cx, dy - cy
+    den = d1x * d2y - d1y * d2x
+    if abs(den) > 1e-18:
+        t = ((cx - ax) * d2y - (cy - ay) * d2x) / den
+        u = ((cx - ax) * d1y - (cy - ay) * d1x) / den
+        if 0.0 <= t <= 1.0 and 0.0 <= u <= 1.0:
+            return 0.0
+    return min(
+        _point_segment(ax, ay, cx, cy, dx, dy),
+        _point_segment(bx, by, cx, cy, dx, dy),
+        _point_segment(cx, cy, ax, ay, bx, by),
+        _point_segment(dx, dy, ax, ay, bx, by),
+    )
+
+
+def robot_sweep_hits(grid: EdgeGrid, p0, p1, radius: float) -> bool:
+    return bool(
+        swept_hits_static(
+            np.asarray(p0, dtype=np.float64), np.asarray(p1, dtype=np.float64), radius,
+            grid.origin, grid.cell_size, grid.shape[0], grid.shape[1], grid.starts,
+            grid.indices, grid.edges, grid.discs,
+        )
+    )  # fmt: skip
