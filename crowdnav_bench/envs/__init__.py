@@ -1,0 +1,1 @@
+"""Gymnasium envs, their registration and the top-down renderer."""

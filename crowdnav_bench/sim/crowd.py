@@ -61,7 +61,7 @@ class Crowd:
         groups = []
         for gi, (group, size) in enumerate(zip(self.world.groups, sizes, strict=True)):
             centre = np.asarray(group.spawn, dtype=float)
-            half = np.maximum(np.asarray(group.spread, dtype=float) / 2.0, r)
+            half = np.asarray(group.spread, dtype=float) / 2.0
             placed = 0
             for _attempt in range(60):
                 cand = centre + rng.uniform(-half, half, size=(64, 2))
@@ -89,31 +89,37 @@ class Crowd:
         return pos
 
     def _reset_state(self, groups: np.ndarray, rng: np.random.Generator, pos: np.ndarray):
+        # best_dist starts at infinity: the first update records the real path distance.
         n = len(groups)
         speed = rng.normal(self.cfg.desired_speed_mean, self.cfg.desired_speed_std, size=n)
         speed = np.clip(speed, self.cfg.desired_speed_min, self.cfg.desired_speed_max)
         route_pos = np.zeros(n, dtype=np.int64)
         waypoint = np.array([self.routes[g][0] for g in groups], dtype=np.int64)
-        dist = np.linalg.norm(self.targets[waypoint] - pos, axis=1) if n else np.zeros(0)
-        self.state = CrowdState(groups, route_pos, waypoint, speed, dist, np.zeros(n))
+        self.state = CrowdState(groups, route_pos, waypoint, speed, np.full(n, np.inf), np.zeros(n))
 
     # ----------------------------------------------------------------- routing
-    def update_waypoints(self, pos: np.ndarray, dt: float) -> None:
-        """Advance people who reached their waypoint or made no progress for `stuck_time`."""
+    def update_waypoints(self, pos: np.ndarray, dt: float, path_distance) -> None:
+        """Advance people who reached their waypoint or made no progress for `stuck_time`.
+
+        Progress is measured by `path_distance(pos, waypoint)` (the walkable-grid distance), so
+        walking round a wall, which first takes one farther away in a straight line, counts.
+        """
         s = self.state
         if s is None or len(pos) == 0:
             return
-        dist = np.linalg.norm(self.targets[s.waypoint] - pos, axis=1)
+        dist = path_distance(pos, s.waypoint)
+        reached = np.linalg.norm(self.targets[s.waypoint] - pos, axis=1) < self.target_radius[s.waypoint]
         progressed = dist < s.best_dist - self.cfg.stuck_progress
         s.best_dist = np.where(progressed, dist, s.best_dist)
         s.stuck_for = np.where(progressed, 0.0, s.stuck_for + dt)
-        advance = (dist < self.target_radius[s.waypoint]) | (s.stuck_for > self.cfg.stuck_time)
-        for i in np.nonzero(advance)[0]:
+        advance = np.nonzero(reached | (s.stuck_for > self.cfg.stuck_time))[0]
+        for i in advance:
             route = self.routes[s.group[i]]
             s.route_pos[i] = (s.route_pos[i] + 1) % len(route)
             s.waypoint[i] = route[s.route_pos[i]]
-            s.best_dist[i] = np.linalg.norm(self.targets[s.waypoint[i]] - pos[i])
             s.stuck_for[i] = 0.0
+        if len(advance):
+            s.best_dist[advance] = path_distance(pos[advance], s.waypoint[advance])
 
 
 def _visible_from(origin: np.ndarray, points: np.ndarray, geometry: StaticGeometry) -> np.ndarray:
@@ -128,5 +134,5 @@ def _visible_from(origin: np.ndarray, points: np.ndarray, geometry: StaticGeomet
     safe = np.where(np.abs(denom) < 1e-12, np.inf, denom)
     t = ((a[..., 0] - p[..., 0]) * e[..., 1] - (a[..., 1] - p[..., 1]) * e[..., 0]) / safe
     u = ((a[..., 0] - p[..., 0]) * d[..., 1] - (a[..., 1] - p[..., 1]) * d[..., 0]) / safe
-    crosses = (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+    crosses = (np.abs(denom) >= 1e-12) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
     return ~crosses.any(axis=1)

@@ -27,6 +27,15 @@ class NavField:
     targets: np.ndarray  # (W, 2) waypoint centres
     visible: np.ndarray  # (W, nx, ny) bool: the waypoint is in line of sight of the cell centre
     direction: np.ndarray  # (W, nx, ny, 2) unit descent direction; zeros where undefined
+    distance: np.ndarray  # (W, nx, ny) cost-weighted path length to the target, metres
+
+    def path_distance(self, pos: np.ndarray, waypoint: np.ndarray) -> np.ndarray:
+        """Distance along the walkable grid from each position (N, 2) to its waypoint (N,)."""
+        nx, ny = self.visible.shape[1:]
+        cells = np.floor((np.asarray(pos) - self.origin) / self.resolution).astype(np.int64)
+        cx = np.clip(cells[:, 0], 0, nx - 1)
+        cy = np.clip(cells[:, 1], 0, ny - 1)
+        return self.distance[waypoint, cx, cy]
 
 
 @numba.njit(cache=True)
@@ -90,32 +99,32 @@ def build_navfield(
     targets = np.asarray(targets, dtype=float).reshape(-1, 2)
     visible = np.zeros((len(targets), nx, ny), dtype=bool)
     direction = np.zeros((len(targets), nx, ny, 2))
+    distance = np.zeros((len(targets), nx, ny))
     for w, target in enumerate(targets):
         visible[w] = _line_of_sight(centres, target, grid.edges).reshape(nx, ny)
-        direction[w] = _descent(costs, origin, resolution, target)
-    return NavField(origin, resolution, targets, visible, direction)
+        distance[w], direction[w] = _descent(costs, origin, resolution, target)
+    return NavField(origin, resolution, targets, visible, direction, distance)
 
 
-def _descent(costs: np.ndarray, origin: np.ndarray, resolution: float, target) -> np.ndarray:
-    """Unit vectors down the minimum-cost-path distance to `target`."""
+def _descent(costs: np.ndarray, origin: np.ndarray, resolution: float, target):
+    """Path distance to `target` (metres) and unit vectors down it, per cell."""
     nx, ny = costs.shape
     cell = np.clip(((np.asarray(target) - origin) / resolution).astype(int), 0, [nx - 1, ny - 1])
     if not np.isfinite(costs[cell[0], cell[1]]):
         # Target hugs a wall: start from the nearest free cell instead.
         free = np.argwhere(np.isfinite(costs))
         if len(free) == 0:
-            return np.zeros((nx, ny, 2))
+            return np.zeros((nx, ny)), np.zeros((nx, ny, 2))
         cell = free[np.argmin(((free - cell) ** 2).sum(1))]
     cumulative, _ = MCP_Geometric(costs).find_costs([tuple(cell)])
     finite = np.isfinite(cumulative)
-    if not finite.any():
-        return np.zeros((nx, ny, 2))
-    # Walls read as a high plateau, so gradients next to them point away from them.
-    filled = np.where(finite, cumulative, cumulative[finite].max() * 1.5 + 10.0)
+    # Walls and unreachable cells read as a high plateau, so gradients next to them point away.
+    plateau = (cumulative[finite].max() if finite.any() else 0.0) * 1.5 + 10.0
+    filled = np.where(finite, cumulative, plateau)
     gx, gy = np.gradient(filled)
     vec = -np.stack([gx, gy], axis=-1)
     norm = np.linalg.norm(vec, axis=-1, keepdims=True)
-    return np.where(norm > 1e-9, vec / np.maximum(norm, 1e-9), 0.0)
+    return filled * resolution, np.where(norm > 1e-9, vec / np.maximum(norm, 1e-9), 0.0)
 
 
 @numba.njit(cache=True)

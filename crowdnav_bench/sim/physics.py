@@ -40,6 +40,7 @@ class PhysicsWorld:
     def __init__(self, geometry: StaticGeometry, robot_radius: float, ped_radius: float, mass):
         self.space = pymunk.Space()
         self.space.iterations = 10
+        self.space.collision_slop = 0.005  # pymunk allows 0.1 m of overlap by default
         static = self.space.static_body
         for quad in geometry.polygons:
             shape = pymunk.Poly(static, [tuple(p) for p in quad])

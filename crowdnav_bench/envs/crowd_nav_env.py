@@ -1,0 +1,381 @@
+"""The Gymnasium env: one navigation trial through a running crowd per episode."""
+
+from __future__ import annotations
+
+import functools
+import math
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from crowdnav_bench.envs.path_ahead import PathAhead
+from crowdnav_bench.envs.render import TopDownRenderer
+from crowdnav_bench.sim.config import SimConfig, config_to_dict, replace_nested
+from crowdnav_bench.sim.global_planner import GlobalPlanner, path_length, straight_line
+from crowdnav_bench.sim.simulator import Simulator
+from crowdnav_bench.world.geometry import StaticGeometry, static_geometry
+from crowdnav_bench.world.grid import FreeSpace
+from crowdnav_bench.world.loader import load_world
+from crowdnav_bench.world.schema import Pose, World
+
+PED_SPEED_BOUND = 5.0  # m/s; observed velocities are clipped to this (contacts can exceed v0)
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """The default shaped reward; DRL-VO's own reward is a wrapper in baselines/drl_vo."""
+
+    progress: float = 1.0  # per metre of distance to the goal gained
+    goal: float = 10.0
+    collision: float = -10.0
+    time: float = -0.01  # per control step
+
+
+@functools.lru_cache(maxsize=32)
+def _builtin_world(name: str) -> World:
+    return load_world(name)
+
+
+@functools.lru_cache(maxsize=16)
+def _planning_parts(world: World, robot_radius: float) -> tuple[GlobalPlanner, FreeSpace]:
+    """Prior-map planner and start/goal sampler of a world, shared by envs in one process."""
+    return GlobalPlanner(world, robot_radius), FreeSpace(world, robot_radius, clearance=0.5)
+
+
+def resolve_world(world: str | os.PathLike | World) -> World:
+    """A `World` from a built-in name, a world-file path or a `World` itself."""
+    if isinstance(world, World):
+        return world
+    if isinstance(world, str) and os.sep not in world and not world.endswith((".yaml", ".yml")):
+        return _builtin_world(world.lower())
+    return load_world(world)
+
+
+class CrowdNavEnv(gym.Env):
+    """Navigate a differential-drive robot to a goal through a social-force crowd.
+
+    ## Description
+    A 2D world (pymunk) with thick walls, static obstacles and pedestrians who walk looping
+    waypoint routes in groups under the Moussaid-Helbing social-force model and react to the
+    robot. The robot is a disc of radius 0.2 m with unicycle kinematics and a velocity smoother.
+    Each episode is one trial from a start to a goal; with ``reset(options={"keep_crowd": True,
+    ...})`` the crowd keeps running across trials, as in the paper's 20-goal protocol.
+
+    ## Observation Space
+    A ``Dict`` of finite ``Box`` es, robot frame x forward / y left (REP-103), SI units:
+
+    * ``scan`` (1080,): lidar ranges over 270 deg, beam i at ``angle_min + i * angle_increment``
+      (see ``env_info()["lidar"]``), 0.1-30 m, beams without a hit read ``range_max``.
+    * ``pedestrians`` (max_tracked, 4): ground-truth tracks [x, y, vx, vy] within the tracking
+      radius, nearest first; velocities are world velocities rotated into the robot frame.
+    * ``pedestrians_mask`` (max_tracked,): 1 for valid rows.
+    * ``goal`` (2,): the trial goal.
+    * ``path`` (path_points, 2): the next points of the global path, ``path_spacing`` apart;
+      past the goal the rows repeat it. With ``global_plan=False`` it is the straight line.
+    * ``velocity`` (2,): the robot's current (v, omega).
+
+    ## Action Space
+    ``Box([v_min, -omega_max], [v_max, omega_max])`` = ``[0, -2] .. [1, 2]``: commanded forward
+    speed (m/s) and turn rate (rad/s). Values outside are clipped; NaN or inf raise ValueError.
+
+    ## Rewards
+    ``progress * (distance gained toward the goal) + time`` each step, plus ``goal`` on arrival
+    and ``collision`` on contact (see `RewardConfig`; defaults 1.0, -0.01, +10, -10).
+
+    ## Episode End
+    ``terminated`` when the robot is within ``goal_tolerance`` (0.5 m) of the goal or touches a
+    pedestrian, a wall or an obstacle; ``truncated`` when the trial time limit passes (default
+    ``60 s + 3 * global-path length / v_max``). ``info["outcome"]`` says which.
+
+    ## Arguments
+    * ``world``: built-in name (lobby, cumberland, freiburg, autolab, square, hospital) or the
+      path of a world file.
+    * ``num_pedestrians``: crowd size (35 and 55 in the paper).
+    * ``global_plan``: path from the prior-map planner (True) or the straight line (False).
+    * ``changed_map``: add the world's unmapped obstacles to the simulation; the global plan
+      stays on the prior map.
+    * ``control_period``: seconds per step (0.1); ``sim_config``: a `SimConfig` or dict of
+      overrides; ``goal_tolerance``; ``time_limit`` (seconds, None = from the path length);
+      ``min_goal_distance`` / ``max_goal_distance`` for random start/goal pairs;
+      ``path_points`` / ``path_spacing``; ``reward``: a `RewardConfig`; ``render_mode``:
+      ``"rgb_array"`` or None.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        world: str | os.PathLike | World = "lobby",
+        num_pedestrians: int = 35,
+        global_plan: bool = True,
+        changed_map: bool = False,
+        control_period: float | None = None,
+        sim_config: SimConfig | dict | None = None,
+        goal_tolerance: float = 0.5,
+        time_limit: float | None = None,
+        min_goal_distance: float = 4.0,
+        max_goal_distance: float = 20.0,
+        path_points: int = 32,
+        path_spacing: float = 0.25,
+        reward: RewardConfig | None = None,
+        render_mode: str | None = None,
+    ):
+        cfg = _sim_config(sim_config, control_period)
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if int(num_pedestrians) != num_pedestrians or num_pedestrians < 0:
+            raise ValueError(f"num_pedestrians must be an integer >= 0, got {num_pedestrians!r}")
+        self.world = resolve_world(world)
+        self.cfg = cfg
+        self.num_pedestrians = int(num_pedestrians)
+        self.global_plan = bool(global_plan)
+        self.changed_map = bool(changed_map)
+        self.goal_tolerance = float(goal_tolerance)
+        self.time_limit_setting = time_limit
+        self.goal_distance_range = (float(min_goal_distance), float(max_goal_distance))
+        self.path_points, self.path_spacing = int(path_points), float(path_spacing)
+        self.reward_cfg = reward or RewardConfig()
+        self.render_mode = render_mode
+        self.sim = Simulator(self.world, cfg, self.num_pedestrians, self.changed_map)
+        self.planner, self.free_space = _planning_parts(self.world, cfg.robot.radius)
+        self._renderer: TopDownRenderer | None = None
+        self._build_spaces()
+        self._path: PathAhead | None = None
+        self._path_world = np.zeros((0, 2))
+        self.goal = np.zeros(2)
+        self.trial_time = 0.0
+        self.time_limit = 0.0
+        self._prev_goal_dist = 0.0
+
+    # ----------------------------------------------------------------- spaces
+    def _build_spaces(self) -> None:
+        cfg, e = self.cfg, self.world.extent
+        span = float(math.hypot(e.width, e.height)) + 1.0
+        m, r = cfg.max_tracked, cfg.tracking_radius
+        ped_hi = np.tile(np.array([r, r, PED_SPEED_BOUND, PED_SPEED_BOUND], np.float32), (m, 1))
+        rob = cfg.robot
+        self.observation_space = spaces.Dict(
+            {
+                "scan": spaces.Box(0.0, cfg.lidar.range_max, (cfg.lidar.num_beams,), np.float32),
+                "pedestrians": spaces.Box(-ped_hi, ped_hi, dtype=np.float32),
+                "pedestrians_mask": spaces.Box(0.0, 1.0, (m,), np.float32),
+                "goal": spaces.Box(-span, span, (2,), np.float32),
+                "path": spaces.Box(-span, span, (self.path_points, 2), np.float32),
+                "velocity": spaces.Box(
+                    np.array([rob.v_min, -rob.omega_max], np.float32),
+                    np.array([rob.v_max, rob.omega_max], np.float32),
+                ),
+            }
+        )
+        self.action_space = spaces.Box(
+            np.array([rob.v_min, -rob.omega_max], np.float32),
+            np.array([rob.v_max, rob.omega_max], np.float32),
+        )
+        self._span = span
+
+    def env_info(self) -> dict[str, Any]:
+        """Static metadata a planner needs (world, robot, lidar, timing), JSON-ready."""
+        lidar = self.cfg.lidar
+        return {
+            "world": self.world.name,
+            "control_period": self.cfg.control_period,
+            "robot": config_to_dict(self.cfg.robot),
+            "pedestrian_radius": self.cfg.crowd.radius,
+            "lidar": {
+                "angle_min": lidar.angle_min,
+                "angle_increment": lidar.angle_increment,
+                "range_min": lidar.range_min,
+                "range_max": lidar.range_max,
+                "num_beams": lidar.num_beams,
+            },
+            "goal_tolerance": self.goal_tolerance,
+            "global_plan": self.global_plan,
+            "changed_map": self.changed_map,
+            "path_spacing": self.path_spacing,
+        }
+
+    # ----------------------------------------------------------------- episode
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start a trial.
+
+        ``options`` (all optional): ``start`` (x, y[, yaw]) and ``goal`` (x, y) of the trial;
+        ``keep_crowd=True`` keeps the running crowd (the robot is teleported to ``start`` if
+        given, else continues from where it is). Without start/goal a reachable pair is drawn
+        from the world's free space.
+        """
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = set(options) - {"start", "goal", "keep_crowd"}
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: start, goal, keep_crowd")
+        keep = bool(options.get("keep_crowd", False)) and self._path is not None
+        start, goal = self._trial_endpoints(options, keep)
+        if keep:
+            if start is not None:
+                self.sim.place_robot(start)
+        else:
+            self.sim.reset(self.np_random, start)
+        self._begin_trial(goal)
+        return self._observation(), self._info(None)
+
+    def _trial_endpoints(self, options: dict, keep: bool) -> tuple[Pose | None, np.ndarray]:
+        start = options.get("start")
+        goal = options.get("goal")
+        if start is not None:
+            start = _as_pose(start, "start")
+        if goal is None:
+            origin = None if start is None and not keep else start
+            if origin is None and keep:
+                origin = Pose(self.sim.robot.x, self.sim.robot.y, self.sim.robot.yaw)
+            start_xy, goal = self._sample_pair(origin)
+            if start is None and not keep:
+                start = Pose(*start_xy, float(self.np_random.uniform(-math.pi, math.pi)))
+        goal = np.asarray(goal, dtype=float).reshape(-1)
+        if goal.shape != (2,) or not np.all(np.isfinite(goal)):
+            raise ValueError(f"reset option 'goal' must be two finite numbers, got {goal.tolist()}")
+        return start, goal
+
+    def _sample_pair(self, origin: Pose | None) -> tuple[np.ndarray, np.ndarray]:
+        lo, hi = self.goal_distance_range
+        if origin is None:
+            return self.free_space.sample_pair(self.np_random, lo, hi)
+        here = np.array([origin.x, origin.y])
+        for _ in range(1000):
+            goal = self.free_space.sample(self.np_random)[0]
+            if lo <= np.hypot(*(goal - here)) <= hi:
+                return here, goal
+        raise ValueError(f"no goal {lo}-{hi} m from {here.tolist()} in world {self.world.name!r}")
+
+    def _begin_trial(self, goal: np.ndarray) -> None:
+        here = np.array([self.sim.robot.x, self.sim.robot.y])
+        path = self.planner.plan(here, goal) if self.global_plan else straight_line(here, goal)
+        self._path_world = path
+        self._path = PathAhead(path, self.path_spacing, self.path_points)
+        self.goal = goal
+        self.trial_time = 0.0
+        if self.time_limit_setting is not None:
+            self.time_limit = float(self.time_limit_setting)
+        else:
+            self.time_limit = 60.0 + 3.0 * path_length(path) / self.cfg.robot.v_max
+        self._prev_goal_dist = self._goal_distance()
+
+    def step(self, action):
+        events = self.sim.step(action)
+        self.trial_time = round(self.trial_time + self.cfg.control_period, 9)
+        robot = self.sim.robot
+        self._path.update(robot.x, robot.y)
+        dist = self._goal_distance()
+        rc = self.reward_cfg
+        reward = rc.progress * (self._prev_goal_dist - dist) + rc.time
+        self._prev_goal_dist = dist
+        outcome = None
+        if events.pedestrian_collision:
+            outcome = "pedestrian_collision"
+        elif events.static_collision:
+            outcome = "static_collision"
+        elif dist <= self.goal_tolerance:
+            outcome = "success"
+        elif self.trial_time >= self.time_limit - 1e-9:
+            outcome = "timeout"
+        if outcome == "success":
+            reward += rc.goal
+        elif outcome in ("pedestrian_collision", "static_collision"):
+            reward += rc.collision
+        terminated = outcome not in (None, "timeout")
+        truncated = outcome == "timeout"
+        return self._observation(), float(reward), terminated, truncated, self._info(outcome, events)
+
+    def _goal_distance(self) -> float:
+        return float(math.hypot(self.goal[0] - self.sim.robot.x, self.goal[1] - self.sim.robot.y))
+
+    # ----------------------------------------------------------------- observation
+    def _observation(self) -> dict[str, np.ndarray]:
+        sim, robot = self.sim, self.sim.robot
+        tracks, mask = sim.pedestrian_tracks()
+        np.clip(tracks[:, 2:], -PED_SPEED_BOUND, PED_SPEED_BOUND, out=tracks[:, 2:])
+        c, s = math.cos(robot.yaw), math.sin(robot.yaw)
+        gx, gy = self.goal[0] - robot.x, self.goal[1] - robot.y
+        goal = np.array([c * gx + s * gy, -s * gx + c * gy], dtype=np.float32)
+        path = self._path.ahead_robot(robot.x, robot.y, robot.yaw).astype(np.float32)
+        span = self._span
+        return {
+            "scan": sim.scan(self.np_random),
+            "pedestrians": tracks,
+            "pedestrians_mask": mask,
+            "goal": np.clip(goal, -span, span),
+            "path": np.clip(path, -span, span),
+            "velocity": np.array([robot.v, robot.omega], dtype=np.float32),
+        }
+
+    def _info(self, outcome: str | None, events=None) -> dict[str, Any]:
+        robot = self.sim.robot
+        return {
+            "outcome": outcome,
+            "time": self.sim.time,
+            "trial_time": self.trial_time,
+            "time_limit": self.time_limit,
+            "pose": np.array([robot.x, robot.y, robot.yaw]),
+            "goal_world": self.goal.copy(),
+            "distance_to_goal": self._goal_distance(),
+            "min_pedestrian_distance": self.sim.min_pedestrian_distance(),
+            "pedestrian_collision": bool(events and events.pedestrian_collision),
+            "static_collision": bool(events and events.static_collision),
+        }
+
+    @property
+    def global_path(self) -> np.ndarray:
+        """The current trial's global path in the world frame."""
+        return self._path_world
+
+    # ----------------------------------------------------------------- render
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        if self._renderer is None:
+            unmapped = _unmapped_geometry(self.world) if self.changed_map else None
+            self._renderer = TopDownRenderer(
+                self.world.extent, static_geometry(self.world), unmapped
+            )
+        robot = self.sim.robot
+        angles = self.sim.lidar.angles + robot.yaw
+        ranges = self.sim.lidar.scan(robot.pose, self.sim.ped_pos)
+        hit = ranges < self.cfg.lidar.range_max
+        hits = np.stack([robot.x + ranges * np.cos(angles), robot.y + ranges * np.sin(angles)], 1)
+        return self._renderer.frame(
+            robot.pose, self.cfg.robot.radius, self.sim.ped_pos, self.cfg.crowd.radius,
+            path=self._path_world, goal=self.goal, scan_points=hits[hit],
+        )  # fmt: skip
+
+
+def _unmapped_geometry(world: World) -> StaticGeometry:
+    only = World(
+        name=world.name, extent=world.extent, walls=(), obstacles=world.unmapped_obstacles,
+        unmapped_obstacles=(), waypoints=(), groups=(), robot_start=world.robot_start,
+        route=world.route, free_regions=(),
+    )  # fmt: skip
+    return static_geometry(only)
+
+
+def _as_pose(value, name: str) -> Pose:
+    if isinstance(value, Pose):
+        return value
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    if arr.shape not in ((2,), (3,)) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"reset option {name!r} must be (x, y) or (x, y, yaw), got {value!r}")
+    return Pose(float(arr[0]), float(arr[1]), float(arr[2]) if len(arr) == 3 else 0.0)
+
+
+def _sim_config(sim_config: SimConfig | dict | None, control_period: float | None) -> SimConfig:
+    cfg = sim_config if isinstance(sim_config, SimConfig) else SimConfig()
+    if isinstance(sim_config, dict):
+        cfg = replace_nested(cfg, **sim_config)
+    elif sim_config is not None and not isinstance(sim_config, SimConfig):
+        raise TypeError(f"sim_config must be a SimConfig or a dict, got {type(sim_config).__name__}")
+    if control_period is not None:
+        cfg = replace_nested(cfg, control_period=float(control_period))
+    cfg.substeps  # noqa: B018 - validates control_period against physics_dt early
+    return cfg
