@@ -1,0 +1,94 @@
+"""Bernstein polynomial basis matrices for the PRIEST trajectory parametrisation.
+
+A trajectory axis is x(t) = sum_i c_i B_i(t / T), so positions, velocities and accelerations at
+the sample times are the matrix products P c, Pdot c and Pddot c. All three matrices are fixed for
+a given degree, horizon and step count, which is what lets the projection share one KKT inverse
+across every sample.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import comb
+
+import numpy as np
+
+
+def bernstein_matrix(degree: int, tau: np.ndarray) -> np.ndarray:
+    """Rows B_0..B_degree of the Bernstein basis at normalised times ``tau`` (any real values)."""
+    tau = np.asarray(tau, dtype=np.float64).reshape(-1, 1)
+    i = np.arange(degree + 1)
+    binom = np.array([comb(degree, k) for k in i], dtype=np.float64)
+    return binom * tau**i * (1.0 - tau) ** (degree - i)
+
+
+def _derivative(degree: int, tau: np.ndarray, order: int) -> np.ndarray:
+    """d^order/dtau^order of the basis via B'_i^n = n (B_{i-1}^{n-1} - B_i^{n-1})."""
+    if order == 0:
+        return bernstein_matrix(degree, tau)
+    if degree == 0:
+        return np.zeros((np.size(tau), 1))
+    lower = _derivative(degree - 1, tau, order - 1)  # (len, degree)
+    padded = np.pad(lower, ((0, 0), (1, 1)))
+    return degree * (padded[:, :-1] - padded[:, 1:])
+
+
+@dataclass(frozen=True)
+class BernsteinBasis:
+    """Basis matrices over ``num_steps`` times spread evenly over [0, horizon]."""
+
+    degree: int
+    horizon: float
+    times: np.ndarray  # (T,)
+    P: np.ndarray  # (T, n) positions
+    Pdot: np.ndarray  # (T, n) velocities (per second, not per unit tau)
+    Pddot: np.ndarray  # (T, n) accelerations
+
+    @property
+    def num_coeffs(self) -> int:
+        return self.degree + 1
+
+    @property
+    def num_steps(self) -> int:
+        return self.times.size
+
+    def rows_at(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(P, Pdot, Pddot) rows at arbitrary times in seconds (used for command extraction)."""
+        tau = np.atleast_1d(np.asarray(t, dtype=np.float64)) / self.horizon
+        h = self.horizon
+        return (
+            _derivative(self.degree, tau, 0),
+            _derivative(self.degree, tau, 1) / h,
+            _derivative(self.degree, tau, 2) / h**2,
+        )
+
+    def fit(self, points: np.ndarray) -> np.ndarray:
+        """Least-squares coefficients (2, n) of a (T, 2) point sequence sampled at ``times``."""
+        coeffs, *_ = np.linalg.lstsq(self.P, np.asarray(points, dtype=np.float64), rcond=None)
+        return coeffs.T
+
+    def time_shift(self, dt: float) -> np.ndarray:
+        """Matrix S (n, n) with c_shifted = S @ c, i.e. x_shifted(t) = x(t + dt) exactly.
+
+        A shifted degree-n polynomial is again degree n, so interpolating it at n + 1 distinct
+        times recovers its coefficients without error.
+        """
+        n = self.num_coeffs
+        tau = np.linspace(0.0, 1.0, n)
+        base = bernstein_matrix(self.degree, tau)
+        shifted = bernstein_matrix(self.degree, tau + dt / self.horizon)
+        return np.linalg.solve(base, shifted)
+
+
+def make_basis(degree: int = 10, horizon: float = 5.0, num_steps: int = 50) -> BernsteinBasis:
+    """Basis for ``num_steps`` samples from t = 0 to t = horizon inclusive."""
+    times = np.linspace(0.0, horizon, num_steps)
+    tau = times / horizon
+    return BernsteinBasis(
+        degree=degree,
+        horizon=horizon,
+        times=times,
+        P=_derivative(degree, tau, 0),
+        Pdot=_derivative(degree, tau, 1) / horizon,
+        Pddot=_derivative(degree, tau, 2) / horizon**2,
+    )
