@@ -17,7 +17,7 @@ def room(
     obstacles=(),
     waypoints: tuple[Waypoint, ...] = (),
     groups: tuple[PedestrianGroup, ...] = (),
-    start: Pose = Pose(1.0, 1.0, 0.0),
+    start: Pose | None = None,
     thickness: float = 0.2,
 ) -> World:
     """A closed square room [0, size]^2 with optional inner walls, obstacles and a crowd."""
@@ -31,7 +31,7 @@ def room(
         unmapped_obstacles=(),
         waypoints=waypoints,
         groups=groups,
-        robot_start=start,
+        robot_start=start or Pose(1.0, 1.0, 0.0),
         route=((s - 1.0, s - 1.0), (1.0, s - 1.0)),
         free_regions=(Region(0.5, s - 0.5, 0.5, s - 0.5),),
     )

@@ -1,11 +1,11 @@
 """Robot contacts on constructed cases: pedestrians and static geometry counted apart."""
 
 import numpy as np
+from helpers import room
 
 from crowdnav_bench.sim.config import CrowdConfig, RobotConfig, SimConfig
 from crowdnav_bench.sim.simulator import Simulator
 from crowdnav_bench.world.schema import BoxObstacle, PedestrianGroup, Pose, Wall, Waypoint
-from tests.helpers import room
 
 
 def drive(sim: Simulator, cmd, steps: int):

@@ -1,11 +1,11 @@
 """Pedestrian behaviour on constructed scenes: walking, passing, detours, re-routing."""
 
 import numpy as np
+from helpers import room
 
 from crowdnav_bench.sim.config import CrowdConfig, SimConfig
 from crowdnav_bench.sim.simulator import Simulator
 from crowdnav_bench.world.schema import BoxObstacle, PedestrianGroup, Pose, Wall, Waypoint
-from tests.helpers import room
 
 
 def run(sim: Simulator, steps: int, cmd=(0.0, 0.0)):

@@ -42,7 +42,9 @@ def random_scene(rng):
         BoxObstacle(tuple(rng.uniform(-8, 8, 2)), tuple(rng.uniform(0.1, 3, 2)), rng.uniform(-3, 3))
         for _ in range(12)
     )
-    discs = tuple(DiscObstacle(tuple(rng.uniform(-8, 8, 2)), rng.uniform(0.1, 1.0)) for _ in range(4))
+    discs = tuple(
+        DiscObstacle(tuple(rng.uniform(-8, 8, 2)), rng.uniform(0.1, 1.0)) for _ in range(4)
+    )
     walls = (Wall(((-10, -10), (10, -10), (10, 10), (-10, 10), (-10, -10)), 0.2),)
     world = World(
         name="random", extent=Extent(-11, 11, -11, 11), walls=walls, obstacles=boxes + discs,
@@ -85,7 +87,9 @@ def test_heading_at_the_wrap_and_empty_space():
     for yaw in (0.0, math.pi, -math.pi + 1e-9, math.pi / 2):
         lidar = Lidar(cfg, edges, np.zeros((0, 3)), 0.3)
         got = lidar.scan(np.array([0.0, 0.0, yaw]), np.zeros((0, 2)))
-        np.testing.assert_allclose(got, brute_force([0, 0, yaw], edges, np.zeros((0, 3)), cfg), atol=1e-5)
+        np.testing.assert_allclose(
+            got, brute_force([0, 0, yaw], edges, np.zeros((0, 3)), cfg), atol=1e-5
+        )
     empty = Lidar(cfg, np.zeros((0, 4)), np.zeros((0, 3)), 0.3).scan([0, 0, 0], np.zeros((0, 2)))
     assert np.all(empty == cfg.range_max)
 

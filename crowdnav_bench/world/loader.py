@@ -1,0 +1,440 @@
+"""Read and write world files (the project's own YAML schema, docs/worlds.md).
+
+`load_world` turns a built-in world name or a file path into a validated `World`. Every problem
+raises one `WorldFileError` naming the file, the field path (``walls[3].points[1]``) and the bad
+value, so a hand-edited world fails on the line that is wrong instead of deep in the simulator.
+Files are parsed with a safe YAML loader (no object construction) that also rejects duplicate
+keys, which plain ``yaml.safe_load`` would silently merge.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from crowdnav_bench.world.geometry import signed_distance, static_geometry
+from crowdnav_bench.world.schema import (
+    BoxObstacle,
+    DiscObstacle,
+    Extent,
+    Obstacle,
+    PedestrianGroup,
+    Point,
+    Pose,
+    Region,
+    Wall,
+    Waypoint,
+    World,
+)
+
+BUILTIN_WORLDS: tuple[str, ...] = (
+    "lobby",
+    "cumberland",
+    "freiburg",
+    "autolab",
+    "square",
+    "hospital",
+)
+ROBOT_RADIUS = 0.2  # clearance required around the robot start and every route goal
+DEFAULT_WALL_THICKNESS = 0.2
+_MIN_PIECE = 1e-6  # shorter wall pieces have no direction, so geometry cannot build a box
+
+
+class WorldFileError(ValueError):
+    """A world file (or an imported scenario) is malformed; the message says where and why."""
+
+    def __init__(self, source: str, path: str, problem: str, value: Any = None) -> None:
+        shown = "" if value is None else f" (got {value!r})"
+        where = f"{source}: {path}: " if path else f"{source}: "
+        super().__init__(f"{where}{problem}{shown}")
+        self.source, self.field, self.problem, self.value = source, path, problem, value
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses duplicate mapping keys (two waypoints with one name, say)."""
+
+
+def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode) -> dict:
+    seen: set = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r}", key_node.start_mark
+            )
+        seen.add(key)
+    return loader.construct_mapping(node)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+# ----------------------------------------------------------------------------- finding a file
+
+
+def builtin_world_path(name: str) -> Path:
+    """Path of a built-in world file, looked up in the installed package data."""
+    key = name.lower()
+    if key not in BUILTIN_WORLDS:
+        raise WorldFileError(
+            name, "", f"no built-in world of that name; built-in: {BUILTIN_WORLDS}"
+        )
+    resource = importlib.resources.files("crowdnav_bench.worlds") / f"{key}.yaml"
+    return Path(str(resource))
+
+
+def load_world(path_or_name: str | os.PathLike[str]) -> World:
+    """Load a built-in world by name (case-insensitive) or a world file by path."""
+    if isinstance(path_or_name, str) and path_or_name.lower() in BUILTIN_WORLDS:
+        path = builtin_world_path(path_or_name)
+    else:
+        path = Path(path_or_name)
+        if not path.is_file():
+            raise WorldFileError(
+                str(path_or_name),
+                "",
+                f"neither a world file nor a built-in world name; built-in: {BUILTIN_WORLDS}",
+            )
+    try:
+        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_UniqueKeyLoader)  # noqa: S506
+    except yaml.YAMLError as exc:
+        raise WorldFileError(str(path), "", f"not valid YAML: {exc}") from None
+    return parse_world(data, source=str(path))
+
+
+# ----------------------------------------------------------------------------- parsing
+
+
+class _Reader:
+    """Typed accessors that know the source name, so every error can say where it is."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, path: str, problem: str, value: Any = None) -> WorldFileError:
+        return WorldFileError(self.source, path, problem, value)
+
+    def mapping(self, value: Any, path: str, required: set[str], optional: set[str]) -> dict:
+        if not isinstance(value, dict):
+            raise self.fail(path, "must be a mapping", value)
+        for key in value:
+            if key not in required | optional:
+                raise self.fail(
+                    _join(path, str(key)), f"unknown key; allowed: {sorted(required | optional)}"
+                )
+        for key in sorted(required):
+            if key not in value:
+                raise self.fail(_join(path, key), "missing required field")
+        return value
+
+    def seq(self, value: Any, path: str, min_len: int = 0) -> list:
+        if not isinstance(value, list):
+            raise self.fail(path, "must be a list", value)
+        if len(value) < min_len:
+            raise self.fail(path, f"needs at least {min_len} entries, has {len(value)}")
+        return value
+
+    def number(self, value: Any, path: str, low: float | None = None, strict: bool = True) -> float:
+        # bool is an int subclass in Python; `true` as a coordinate is a typo, not 1.0.
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.fail(path, "must be a number", value)
+        if not math.isfinite(value):
+            raise self.fail(path, "must be finite", value)
+        if low is not None and (value <= low if strict else value < low):
+            raise self.fail(path, f"must be {'>' if strict else '>='} {low}", value)
+        return float(value)
+
+    def point(self, value: Any, path: str, size: int = 2) -> tuple[float, ...]:
+        if not isinstance(value, list) or len(value) != size:
+            raise self.fail(path, f"must be a list of {size} numbers", value)
+        return tuple(self.number(v, f"{path}[{i}]") for i, v in enumerate(value))
+
+    def text(self, value: Any, path: str) -> str:
+        if not isinstance(value, str) or not value.strip():
+            raise self.fail(path, "must be a non-empty string", value)
+        return value
+
+    def span(self, value: Any, path: str) -> tuple[float, float]:
+        lo, hi = self.point(value, path)
+        if not lo < hi:
+            raise self.fail(path, "must be [low, high] with low < high", value)
+        return lo, hi
+
+
+def _join(path: str, key: str) -> str:
+    return f"{path}.{key}" if path else key
+
+
+_TOP_REQUIRED = {"name", "extent", "walls", "robot_start", "route"}
+_TOP_OPTIONAL = {
+    "description",
+    "wall_thickness",
+    "obstacles",
+    "unmapped_obstacles",
+    "waypoints",
+    "groups",
+    "free_regions",
+}
+
+
+def parse_world(data: Any, source: str = "<memory>") -> World:
+    """Validate a decoded world document (a dict as read from YAML) into a `World`."""
+    r = _Reader(source)
+    doc = r.mapping(data, "", _TOP_REQUIRED, _TOP_OPTIONAL)
+    extent = _extent(r, doc["extent"])
+    thickness = r.number(doc.get("wall_thickness", DEFAULT_WALL_THICKNESS), "wall_thickness", 0.0)
+    walls = tuple(
+        _wall(r, w, f"walls[{i}]", thickness) for i, w in enumerate(r.seq(doc["walls"], "walls"))
+    )
+    obstacles = _obstacles(r, doc.get("obstacles", []), "obstacles")
+    unmapped = _obstacles(r, doc.get("unmapped_obstacles", []), "unmapped_obstacles")
+    waypoints = _waypoints(r, doc.get("waypoints", {}), extent)
+    names = {wp.name for wp in waypoints}
+    groups = tuple(
+        _group(r, g, f"groups[{i}]", names, extent)
+        for i, g in enumerate(r.seq(doc.get("groups", []), "groups"))
+    )
+    world = World(
+        name=r.text(doc["name"], "name"),
+        extent=extent,
+        walls=walls,
+        obstacles=obstacles,
+        unmapped_obstacles=unmapped,
+        waypoints=waypoints,
+        groups=groups,
+        robot_start=_pose(r, doc["robot_start"], "robot_start"),
+        route=tuple(
+            r.point(p, f"route[{i}]") for i, p in enumerate(r.seq(doc["route"], "route", 2))
+        ),
+        free_regions=tuple(
+            _region(r, reg, f"free_regions[{i}]")
+            for i, reg in enumerate(r.seq(doc.get("free_regions", []), "free_regions"))
+        ),
+        description=str(doc.get("description", "")),
+        source=source,
+    )
+    _check_placements(r, world)
+    return world
+
+
+def _extent(r: _Reader, value: Any) -> Extent:
+    m = r.mapping(value, "extent", {"x", "y"}, set())
+    (xmin, xmax), (ymin, ymax) = r.span(m["x"], "extent.x"), r.span(m["y"], "extent.y")
+    return Extent(xmin, xmax, ymin, ymax)
+
+
+def _region(r: _Reader, value: Any, path: str) -> Region:
+    m = r.mapping(value, path, {"x", "y"}, set())
+    (xmin, xmax), (ymin, ymax) = r.span(m["x"], f"{path}.x"), r.span(m["y"], f"{path}.y")
+    return Region(xmin, xmax, ymin, ymax)
+
+
+def _wall(r: _Reader, value: Any, path: str, default_thickness: float) -> Wall:
+    m = r.mapping(value, path, {"points"}, {"thickness"})
+    pts = [
+        r.point(p, f"{path}.points[{i}]")
+        for i, p in enumerate(r.seq(m["points"], f"{path}.points", 2))
+    ]
+    for i in range(1, len(pts)):
+        if math.dist(pts[i - 1], pts[i]) < _MIN_PIECE:
+            raise r.fail(
+                f"{path}.points[{i}]", "zero-length wall piece (repeats the previous point)", pts[i]
+            )
+    thickness = r.number(m.get("thickness", default_thickness), f"{path}.thickness", 0.0)
+    return Wall(points=tuple(pts), thickness=thickness)  # type: ignore[arg-type]
+
+
+def _obstacles(r: _Reader, value: Any, path: str) -> tuple[Obstacle, ...]:
+    out: list[Obstacle] = []
+    for i, item in enumerate(r.seq(value, path)):
+        p = f"{path}[{i}]"
+        m = r.mapping(item, p, set(), {"box", "disc"})
+        if len(m) != 1:
+            raise r.fail(p, "must have exactly one of 'box' or 'disc'", item)
+        if "box" in m:
+            b = r.mapping(m["box"], f"{p}.box", {"center", "size"}, {"yaw"})
+            size = r.point(b["size"], f"{p}.box.size")
+            for j, s in enumerate(size):
+                r.number(s, f"{p}.box.size[{j}]", 0.0)
+            out.append(
+                BoxObstacle(
+                    center=r.point(b["center"], f"{p}.box.center"),  # type: ignore[arg-type]
+                    size=size,  # type: ignore[arg-type]
+                    yaw=r.number(b.get("yaw", 0.0), f"{p}.box.yaw"),
+                )
+            )
+        else:
+            d = r.mapping(m["disc"], f"{p}.disc", {"center", "radius"}, set())
+            out.append(
+                DiscObstacle(
+                    center=r.point(d["center"], f"{p}.disc.center"),  # type: ignore[arg-type]
+                    radius=r.number(d["radius"], f"{p}.disc.radius", 0.0),
+                )
+            )
+    return tuple(out)
+
+
+def _waypoints(r: _Reader, value: Any, extent: Extent) -> tuple[Waypoint, ...]:
+    if not isinstance(value, dict):
+        raise r.fail("waypoints", "must be a mapping of name -> {at: [x, y], radius: r}", value)
+    out = []
+    for name, item in value.items():
+        p = f"waypoints.{name}"
+        if not isinstance(name, str) or not name:
+            raise r.fail("waypoints", "waypoint names must be non-empty strings", name)
+        m = r.mapping(item, p, {"at", "radius"}, set())
+        x, y = r.point(m["at"], f"{p}.at")
+        if not extent.contains(x, y):
+            raise r.fail(f"{p}.at", "outside the extent", m["at"])
+        out.append(Waypoint(name, x, y, r.number(m["radius"], f"{p}.radius", 0.0)))
+    return tuple(out)
+
+
+def _group(r: _Reader, value: Any, path: str, names: set[str], extent: Extent) -> PedestrianGroup:
+    m = r.mapping(value, path, {"spawn", "spread", "weight", "route"}, set())
+    spawn = r.point(m["spawn"], f"{path}.spawn")
+    if not extent.contains(*spawn):
+        raise r.fail(f"{path}.spawn", "outside the extent", m["spawn"])
+    spread = r.point(m["spread"], f"{path}.spread")
+    for j, s in enumerate(spread):
+        r.number(s, f"{path}.spread[{j}]", 0.0, strict=False)
+    route = r.seq(m["route"], f"{path}.route", 1)
+    for j, name in enumerate(route):
+        if name not in names:
+            raise r.fail(f"{path}.route[{j}]", f"unknown waypoint; known: {sorted(names)}", name)
+    return PedestrianGroup(
+        spawn=spawn,  # type: ignore[arg-type]
+        spread=spread,  # type: ignore[arg-type]
+        weight=r.number(m["weight"], f"{path}.weight", 0.0),
+        route=tuple(route),
+    )
+
+
+def _pose(r: _Reader, value: Any, path: str) -> Pose:
+    if isinstance(value, list) and len(value) == 2:
+        value = [*value, 0.0]  # yaw is optional
+    x, y, yaw = r.point(value, path, size=3)
+    return Pose(x, y, yaw)
+
+
+def _check_placements(r: _Reader, world: World) -> None:
+    """Robot start and route goals must be in the extent and clear of every static shape.
+
+    Unmapped obstacles count too: a goal inside one could never be reached in the changing-map
+    variant.
+    """
+    geometry = static_geometry(world, include_unmapped=True)
+    places: list[tuple[str, Point]] = [("robot_start", (world.robot_start.x, world.robot_start.y))]
+    places += [(f"route[{i}]", g) for i, g in enumerate(world.route)]
+    clearance = signed_distance(geometry, np.array([p for _, p in places]))
+    for (path, p), c in zip(places, clearance, strict=True):
+        if not world.extent.contains(*p):
+            raise r.fail(path, "outside the extent", list(p))
+        if c < ROBOT_RADIUS:
+            raise r.fail(
+                path,
+                f"inside or within the robot radius ({ROBOT_RADIUS} m) of a wall or obstacle"
+                f" (clearance {c:.3f} m)",
+                list(p),
+            )
+
+
+# ----------------------------------------------------------------------------- writing
+
+
+def _num(v: float) -> float | int:
+    """Short, exact-enough numbers in written files (1.0 -> 1, 0.30000000000000004 -> 0.3)."""
+    v = round(float(v), 6)
+    return int(v) if v.is_integer() else v
+
+
+def _pt(p: Any) -> list:
+    return [_num(v) for v in p]
+
+
+def _obstacle_dict(ob: Obstacle) -> dict:
+    if isinstance(ob, BoxObstacle):
+        return {"box": {"center": _pt(ob.center), "size": _pt(ob.size), "yaw": _num(ob.yaw)}}
+    return {"disc": {"center": _pt(ob.center), "radius": _num(ob.radius)}}
+
+
+def world_to_dict(world: World) -> dict:
+    """The world as a plain document in the file schema (inverse of `parse_world`)."""
+    thicknesses = [w.thickness for w in world.walls]
+    default = max(set(thicknesses), key=thicknesses.count) if thicknesses else 0.2
+    walls = []
+    for w in world.walls:
+        entry: dict[str, Any] = {"points": [_pt(p) for p in w.points]}
+        if w.thickness != default:
+            entry["thickness"] = _num(w.thickness)
+        walls.append(entry)
+    e = world.extent
+    return {
+        "name": world.name,
+        "description": world.description,
+        "extent": {"x": [_num(e.xmin), _num(e.xmax)], "y": [_num(e.ymin), _num(e.ymax)]},
+        "wall_thickness": _num(default),
+        "walls": walls,
+        "obstacles": [_obstacle_dict(o) for o in world.obstacles],
+        "unmapped_obstacles": [_obstacle_dict(o) for o in world.unmapped_obstacles],
+        "waypoints": {
+            wp.name: {"at": [_num(wp.x), _num(wp.y)], "radius": _num(wp.radius)}
+            for wp in world.waypoints
+        },
+        "groups": [
+            {
+                "spawn": _pt(g.spawn),
+                "spread": _pt(g.spread),
+                "weight": _num(g.weight),
+                "route": list(g.route),
+            }
+            for g in world.groups
+        ],
+        "robot_start": _pt((world.robot_start.x, world.robot_start.y, world.robot_start.yaw)),
+        "route": [_pt(p) for p in world.route],
+        "free_regions": [
+            {"x": [_num(g.xmin), _num(g.xmax)], "y": [_num(g.ymin), _num(g.ymax)]}
+            for g in world.free_regions
+        ],
+    }
+
+
+def _flow(value: Any) -> str:
+    # Scalars are dumped inside a one-item list: a bare scalar document would end in "...".
+    wrap = not isinstance(value, dict | list)
+    text = yaml.safe_dump(
+        [value] if wrap else value, default_flow_style=True, width=1 << 20, sort_keys=False
+    ).strip()
+    return text[1:-1] if wrap else text
+
+
+def world_to_yaml(world: World, header: str = "") -> str:
+    """YAML text in the file schema: one line per wall, obstacle, waypoint, group, goal.
+
+    `header` (may span lines) is written as a comment block at the top.
+    """
+    doc = world_to_dict(world)
+    lines = [f"# {line}".rstrip() for line in header.splitlines()]
+    for key, value in doc.items():
+        if isinstance(value, list) and any(isinstance(v, dict | list) for v in value):
+            lines.append(f"{key}:" if value else f"{key}: []")
+            lines += [f"  - {_flow(item)}" for item in value]
+        elif isinstance(value, dict) and key == "waypoints":
+            lines.append(f"{key}:" if value else f"{key}: {{}}")
+            lines += [f"  {_flow(name)}: {_flow(item)}" for name, item in value.items()]
+        else:
+            lines.append(f"{key}: {_flow(value)}")
+    return "\n".join(lines) + "\n"
+
+
+def save_world(world: World, path: str | os.PathLike[str], header: str = "") -> Path:
+    """Write `world` as a world file; loading it back gives an equal `World`."""
+    path = Path(path)
+    path.write_text(world_to_yaml(world, header), encoding="utf-8")
+    return path

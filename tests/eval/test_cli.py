@@ -1,0 +1,121 @@
+"""`crowdnav-eval` on bad input: one line naming the problem, exit status 2, nothing lost."""
+
+import json
+import sys
+
+import pytest
+
+from crowdnav_bench.eval.cli import main
+
+FAST = ["--goals", "2", "--peds", "2", "--time-limit", "20", "--no-progress"]
+
+
+def fails_with(capsys, argv, *words):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    assert err.startswith("crowdnav-eval: error: ")
+    for word in words:
+        assert word in err, err
+    return err
+
+
+def test_unknown_planner(capsys, crowd_world, tmp_path):
+    fails_with(capsys, ["--planner", "nosuch", "--world", crowd_world, "--out", str(tmp_path)],
+               "unknown planner 'nosuch'", "dwa", "pure_pursuit", "social_force")  # fmt: skip
+
+
+def test_unknown_world(capsys, tmp_path):
+    fails_with(
+        capsys, ["--world", "atlantis", "--out", str(tmp_path)], "unknown world 'atlantis'", "lobby"
+    )
+    fails_with(capsys, ["--world", str(tmp_path / "none.yaml")], "does not exist")
+
+
+@pytest.mark.parametrize("peds", ["-1", "100000", "abc", "3.5"])
+def test_negative_or_absurd_peds(capsys, crowd_world, tmp_path, peds):
+    argv = [*FAST, "--peds", peds, "--world", crowd_world, "--out", str(tmp_path)]
+    fails_with(capsys, argv, "--peds")
+
+
+def test_peds_in_a_world_without_pedestrian_groups(capsys, empty_world, tmp_path):
+    argv = [*FAST, "--peds", "3", "--world", empty_world, "--out", str(tmp_path)]
+    fails_with(capsys, argv, "no pedestrian groups")
+
+
+def test_other_bad_numbers_and_options(capsys, crowd_world):
+    fails_with(capsys, ["--world", crowd_world, "--goals", "9"], "--goals 9", "4 goals")
+    fails_with(capsys, ["--world", crowd_world, *FAST, "--seeds", "0"], "--seeds")
+    fails_with(capsys, ["--world", crowd_world, *FAST, "--workers", "0"], "--workers")
+    fails_with(capsys, ["--world", crowd_world, "--planner-option", "lookahead"], "KEY=VALUE")
+    fails_with(capsys, ["--world", crowd_world, *FAST, "--planner-option", "nope=1"],
+               "rejects its settings", "nope")  # fmt: skip
+    fails_with(capsys, ["--bogus"], "unrecognized arguments")
+    fails_with(capsys, ["--record", "x.rrd"], "recorder")
+
+
+def test_unwritable_out(capsys, crowd_world, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    fails_with(
+        capsys,
+        ["--world", crowd_world, *FAST, "--out", str(blocker / "sub")],
+        "cannot write",
+        "--out",
+    )
+    assert blocker.read_text() == "not a folder"
+
+
+def test_existing_results_need_resume_and_resume_needs_results(capsys, crowd_world, tmp_path):
+    (tmp_path / "trials.jsonl").write_text("")
+    fails_with(capsys, ["--world", crowd_world, *FAST, "--out", str(tmp_path)], "--resume")
+    fails_with(capsys, ["--resume", "--out", str(tmp_path / "empty")], "no results")
+
+
+def test_corrupt_results_file_under_resume(capsys, crowd_world, tmp_path):
+    out = tmp_path / "run"
+    assert (
+        main(["--world", crowd_world, *FAST, "--planner", "pure_pursuit", "--out", str(out)]) == 0
+    )
+    capsys.readouterr()
+    trials = out / "trials.jsonl"
+    lines = trials.read_text().splitlines(keepends=True)
+    broken = lines[0] + "{this is not json\n" + "".join(lines[1:])
+    trials.write_text(broken)
+    fails_with(capsys, ["--resume", "--out", str(out)], "corrupt results file", "line 2")
+    assert trials.read_text() == broken  # nothing touched
+    sweep = out / "sweep.json"
+    trials.write_text("".join(lines))
+    sweep.write_text(sweep.read_text()[:40])
+    fails_with(capsys, ["--resume", "--out", str(out)], "corrupt results file", "sweep.json")
+
+
+def test_resume_refuses_different_options(capsys, crowd_world, tmp_path):
+    out = tmp_path / "run"
+    assert (
+        main(["--world", crowd_world, *FAST, "--planner", "pure_pursuit", "--out", str(out)]) == 0
+    )
+    capsys.readouterr()
+    fails_with(capsys, ["--resume", "--out", str(out), "--peds", "5"], "--peds", "differs")
+    # A finished sweep resumes to the same table without running anything.
+    before = (out / "trials.jsonl").read_bytes()
+    assert main(["--resume", "--out", str(out), "--no-progress"]) == 0
+    assert "pure_pursuit" in capsys.readouterr().out
+    assert (out / "trials.jsonl").read_bytes() == before
+
+
+def test_table_and_files(capsys, crowd_world, tmp_path):
+    out = tmp_path / "run"
+    argv = ["--world", crowd_world, *FAST, "--planner", "dwa,social_force", "--out", str(out)]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "success %" in printed and "dwa" in printed and "social_force" in printed
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] and len(summary["runs"]) == 2
+    assert summary["versions"]["python"] == ".".join(map(str, sys.version_info[:3]))
+    assert summary["runs"][0]["config"]["sim"]["robot"]["radius"] == 0.2
+    csv_lines = (out / "summary.csv").read_text().splitlines()
+    assert csv_lines[0].startswith("kind,planner,world,peds,mode,seed")
+    assert len(csv_lines) == 1 + 2 + 2 * 2  # two runs, a mean and a ci95 row per group
+    records = [json.loads(x) for x in (out / "trials.jsonl").read_text().splitlines()]
+    assert [r["type"] for r in records].count("trial") == 4

@@ -1,0 +1,86 @@
+"""Sweeps: same summary whichever executor or worker count, and after kill + resume."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from crowdnav_bench.eval import ResultsStore, deterministic_view, expand_sweep, run_sweep
+from crowdnav_bench.eval.cli import main
+from crowdnav_bench.eval.executors import ray_available
+
+
+def sweep(world, seeds=(0, 1), planners=("pure_pursuit", "dwa")):
+    return expand_sweep(planners, [world], [4], seeds, goals=3, time_limit=30.0)
+
+
+def run(specs, out, **kw):
+    meta = {"options": {}, "versions": {}, "runs": [s.to_dict() for s in specs]}
+    result = run_sweep(specs, ResultsStore(out), meta, progress=False, **kw)
+    assert result.errors == []
+    return deterministic_view(result.summary)
+
+
+@pytest.fixture(scope="module")
+def reference(crowd_world, tmp_path_factory):
+    return run(sweep(crowd_world), tmp_path_factory.mktemp("ref") / "out")
+
+
+def test_two_workers_give_the_same_summary_as_one(crowd_world, reference, tmp_path):
+    assert len(reference["runs"]) == 4 and not reference["pending"]
+    assert run(sweep(crowd_world), tmp_path / "w2", workers=2) == reference
+    # The summary is not a constant: another seed gives other figures.
+    other = run(sweep(crowd_world, seeds=(5,), planners=("dwa",)), tmp_path / "other")
+    assert other["runs"][0]["metrics"] != reference["runs"][2]["metrics"]
+
+
+@pytest.mark.skipif(
+    not ray_available(), reason="ray is not installed (pip install crowdnav-bench[ray])"
+)
+def test_ray_on_this_machine_gives_the_same_summary(crowd_world, reference, tmp_path):
+    assert run(sweep(crowd_world), tmp_path / "ray", executor="ray", workers=2) == reference
+
+
+def test_kill_half_way_then_resume_gives_the_same_summary(crowd_world, tmp_path):
+    out = tmp_path / "killed"
+    argv = ["--planner", "pure_pursuit,dwa", "--world", crowd_world, "--peds", "4", "--goals", "3",
+            "--seeds", "2", "--time-limit", "30", "--no-progress", "--out", str(out)]  # fmt: skip
+    proc = subprocess.Popen([sys.executable, "-m", "crowdnav_bench.eval.cli", *argv],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    trials = out / "trials.jsonl"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if trials.exists() and trials.read_bytes().count(b"\n") >= 4:
+            break
+        time.sleep(0.01)
+    assert proc.poll() is None, "the sweep ended before it could be killed"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    lines = trials.read_bytes().count(b"\n")
+    assert 4 <= lines < 4 * 3 + 4  # cut half-way: some trials and runs missing
+    assert main(["--resume", "--out", str(out), "--no-progress"]) == 0
+    resumed = json.loads((out / "summary.json").read_text())
+    assert main([*argv[:-1], str(tmp_path / "whole")]) == 0
+    whole = json.loads((tmp_path / "whole" / "summary.json").read_text())
+    assert deterministic_view(resumed) == deterministic_view(whole)
+    records = [json.loads(x) for x in trials.read_text().splitlines()]
+    keys = [(r["run_id"], r.get("trial")) for r in records]
+    assert len(keys) == len(set(keys)) == 4 * 3 + 4  # every trial and run exactly once
+
+
+def test_a_record_cut_off_mid_write_is_dropped_and_rerun(crowd_world, reference, tmp_path, capsys):
+    out = tmp_path / "cut"
+    specs = sweep(crowd_world)
+    run(specs, out)
+    trials = out / "trials.jsonl"
+    data = trials.read_bytes()
+    cut = data[: data.index(b"\n", len(data) // 2) - 25]  # mid-line, as a kill would leave it
+    trials.write_bytes(cut)
+    meta = json.loads((out / "sweep.json").read_text())
+    result = run_sweep(specs, ResultsStore(out), meta, resume=True, progress=False)
+    assert result.notes and "cut off" in result.notes[0]
+    assert deterministic_view(result.summary) == reference

@@ -1,0 +1,27 @@
+"""The installed distribution: mapped subpackages, package data, no generic top-level names."""
+
+import json
+import subprocess
+import sys
+
+CODE = """
+import importlib.resources, importlib.util, json
+import crowdnav_bench, crowdnav_bench.planners, crowdnav_bench.baselines, crowdnav_bench.worlds
+files = sorted(p.name for p in importlib.resources.files("crowdnav_bench.worlds").iterdir()
+               if p.name.endswith(".yaml"))
+print(json.dumps({
+    "generic": [n for n in ("planners", "baselines", "worlds") if importlib.util.find_spec(n)],
+    "worlds": files,
+}))
+"""
+
+
+def test_imports_from_any_directory(tmp_path):
+    out = subprocess.run(
+        [sys.executable, "-c", CODE], cwd=tmp_path, capture_output=True, text=True, check=True
+    )
+    found = json.loads(out.stdout)
+    assert found["generic"] == []
+    assert found["worlds"] == sorted(
+        f"{w}.yaml" for w in ("lobby", "cumberland", "freiburg", "autolab", "square", "hospital")
+    )
