@@ -211,7 +211,9 @@ class CrowdNavEnv(gym.Env):
         options = dict(options or {})
         unknown = set(options) - {"start", "goal", "keep_crowd"}
         if unknown:
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: start, goal, keep_crowd")
+            raise ValueError(
+                f"unknown reset option(s) {sorted(unknown)}; known: start, goal, keep_crowd"
+            )
         keep = bool(options.get("keep_crowd", False)) and self._path is not None
         start, goal = self._trial_endpoints(options, keep)
         if keep:
@@ -287,7 +289,13 @@ class CrowdNavEnv(gym.Env):
             reward += rc.collision
         terminated = outcome not in (None, "timeout")
         truncated = outcome == "timeout"
-        return self._observation(), float(reward), terminated, truncated, self._info(outcome, events)
+        return (
+            self._observation(),
+            float(reward),
+            terminated,
+            truncated,
+            self._info(outcome, events),
+        )
 
     def _goal_distance(self) -> float:
         return float(math.hypot(self.goal[0] - self.sim.robot.x, self.goal[1] - self.sim.robot.y))
@@ -374,7 +382,9 @@ def _sim_config(sim_config: SimConfig | dict | None, control_period: float | Non
     if isinstance(sim_config, dict):
         cfg = replace_nested(cfg, **sim_config)
     elif sim_config is not None and not isinstance(sim_config, SimConfig):
-        raise TypeError(f"sim_config must be a SimConfig or a dict, got {type(sim_config).__name__}")
+        raise TypeError(
+            f"sim_config must be a SimConfig or a dict, got {type(sim_config).__name__}"
+        )
     if control_period is not None:
         cfg = replace_nested(cfg, control_period=float(control_period))
     cfg.substeps  # noqa: B018 - validates control_period against physics_dt early

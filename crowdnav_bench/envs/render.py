@@ -92,7 +92,9 @@ class TopDownRenderer:
             for x, y in self.px(scan_points[::3]):
                 draw.point((x, y), fill=SCAN)
         for i, p in enumerate(np.asarray(pedestrians).reshape(-1, 2)):
-            self._circle(draw, p, pedestrian_radius, fill=pedestrian_colour(i), outline=(40, 40, 40))
+            self._circle(
+                draw, p, pedestrian_radius, fill=pedestrian_colour(i), outline=(40, 40, 40)
+            )
         x, y, yaw = robot_pose
         self._circle(draw, (x, y), robot_radius, fill=ROBOT)
         tip = (x + 2 * robot_radius * np.cos(yaw), y + 2 * robot_radius * np.sin(yaw))

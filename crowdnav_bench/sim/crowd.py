@@ -41,7 +41,9 @@ class Crowd:
             -1, 2
         )
         self.target_radius = np.array([wp.radius for wp in world.waypoints], dtype=float)
-        self.routes = [np.array([names.index(n) for n in g.route], dtype=np.int64) for g in world.groups]
+        self.routes = [
+            np.array([names.index(n) for n in g.route], dtype=np.int64) for g in world.groups
+        ]
         self.state: CrowdState | None = None
 
     # ----------------------------------------------------------------- spawning
@@ -71,7 +73,10 @@ class Crowd:
                 for p in cand[ok]:
                     if placed == size:
                         break
-                    if positions and np.min(np.linalg.norm(np.asarray(positions) - p, axis=1)) < 2 * r + 0.05:
+                    if (
+                        positions
+                        and np.min(np.linalg.norm(np.asarray(positions) - p, axis=1)) < 2 * r + 0.05
+                    ):
                         continue
                     positions.append(p)
                     groups.append(gi)
@@ -108,7 +113,9 @@ class Crowd:
         if s is None or len(pos) == 0:
             return
         dist = path_distance(pos, s.waypoint)
-        reached = np.linalg.norm(self.targets[s.waypoint] - pos, axis=1) < self.target_radius[s.waypoint]
+        reached = (
+            np.linalg.norm(self.targets[s.waypoint] - pos, axis=1) < self.target_radius[s.waypoint]
+        )
         progressed = dist < s.best_dist - self.cfg.stuck_progress
         s.best_dist = np.where(progressed, dist, s.best_dist)
         s.stuck_for = np.where(progressed, 0.0, s.stuck_for + dt)

@@ -122,7 +122,9 @@ class PhysicsWorld:
 
 
 @numba.njit(cache=True)
-def swept_hits_static(p0, p1, radius, grid_origin, cell_size, nx, ny, starts, indices, edges, discs):
+def swept_hits_static(
+    p0, p1, radius, grid_origin, cell_size, nx, ny, starts, indices, edges, discs
+):
     """Whether a disc of `radius` moving from p0 to p1 touches any static surface."""
     mx, my = 0.5 * (p0[0] + p1[0]), 0.5 * (p0[1] + p1[1])
     cx = min(max(int((mx - grid_origin[0]) / cell_size), 0), nx - 1)

@@ -33,7 +33,10 @@ class RobotState:
 
 def clip_command(cmd, cfg: RobotConfig) -> tuple[float, float]:
     """Validate a (v, omega) command and clip it to the robot's limits."""
-    arr = np.asarray(cmd, dtype=float).reshape(-1)
+    try:
+        arr = np.asarray(cmd, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InvalidCommandError(f"command must be two numbers (v, omega), got {cmd!r}") from None
     if arr.shape != (2,):
         raise InvalidCommandError(f"command must be (v, omega), got shape {np.shape(cmd)}")
     if not np.all(np.isfinite(arr)):

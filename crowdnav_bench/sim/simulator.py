@@ -69,10 +69,15 @@ class Simulator:
         self.navfield: NavField = parts[2]
         self.lidar = Lidar(cfg.lidar, self.geometry.edges, self.geometry.discs, cfg.crowd.radius)
         self.crowd = Crowd(world, cfg.crowd, self.geometry)
-        self.physics = PhysicsWorld(self.geometry, cfg.robot.radius, cfg.crowd.radius, cfg.crowd.mass)
+        self.physics = PhysicsWorld(
+            self.geometry, cfg.robot.radius, cfg.crowd.radius, cfg.crowd.mass
+        )
         self._params = crowd_params(cfg.crowd)
         self._crowd_every = round(cfg.crowd.update_period / cfg.physics_dt)
-        if self._crowd_every < 1 or abs(self._crowd_every * cfg.physics_dt - cfg.crowd.update_period) > 1e-9:
+        if (
+            self._crowd_every < 1
+            or abs(self._crowd_every * cfg.physics_dt - cfg.crowd.update_period) > 1e-9
+        ):
             raise ValueError(
                 f"crowd.update_period {cfg.crowd.update_period} must be a whole multiple of "
                 f"physics_dt {cfg.physics_dt}"

@@ -173,7 +173,9 @@ def social_force_velocities(
             dist = math.sqrt(dx * dx + dy * dy)
             if dist > cutoff or dist < 1e-9:
                 continue
-            fx, fy = _interaction(dx, dy, dist, vx - vel[j, 0], vy - vel[j, 1], lam, gamma, n, n_prime, skip)
+            fx, fy = _interaction(
+                dx, dy, dist, vx - vel[j, 0], vy - vel[j, 1], lam, gamma, n, n_prime, skip
+            )
             sx += fx
             sy += fy
         if with_robot:
