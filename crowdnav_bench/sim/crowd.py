@@ -6,11 +6,14 @@ is heading and who they are.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from crowdnav_bench.sim.config import CrowdConfig
+from crowdnav_bench.sim.navfield import NavField
 from crowdnav_bench.world.geometry import StaticGeometry, signed_distance
 from crowdnav_bench.world.schema import World
 
@@ -44,6 +47,9 @@ class Crowd:
         self.routes = [
             np.array([names.index(n) for n in g.route], dtype=np.int64) for g in world.groups
         ]
+        self._route_flat = np.concatenate([*self.routes, np.zeros(0, np.int64)]).astype(np.int64)
+        self._route_len = np.array([len(r) for r in self.routes], dtype=np.int64)
+        self._route_start = np.concatenate([[0], np.cumsum(self._route_len)[:-1]]).astype(np.int64)
         self.state: CrowdState | None = None
 
     # ----------------------------------------------------------------- spawning
@@ -103,30 +109,52 @@ class Crowd:
         self.state = CrowdState(groups, route_pos, waypoint, speed, np.full(n, np.inf), np.zeros(n))
 
     # ----------------------------------------------------------------- routing
-    def update_waypoints(self, pos: np.ndarray, dt: float, path_distance) -> None:
+    def update_waypoints(self, pos: np.ndarray, dt: float, nav: NavField) -> None:
         """Advance people who reached their waypoint or made no progress for `stuck_time`.
 
-        Progress is measured by `path_distance(pos, waypoint)` (the walkable-grid distance), so
-        walking round a wall, which first takes one farther away in a straight line, counts.
+        Progress is the walkable-grid distance of the nav field, so walking round a wall, which
+        first takes one farther away in a straight line, counts as progress.
         """
         s = self.state
         if s is None or len(pos) == 0:
             return
-        dist = path_distance(pos, s.waypoint)
-        reached = (
-            np.linalg.norm(self.targets[s.waypoint] - pos, axis=1) < self.target_radius[s.waypoint]
-        )
-        progressed = dist < s.best_dist - self.cfg.stuck_progress
-        s.best_dist = np.where(progressed, dist, s.best_dist)
-        s.stuck_for = np.where(progressed, 0.0, s.stuck_for + dt)
-        advance = np.nonzero(reached | (s.stuck_for > self.cfg.stuck_time))[0]
-        for i in advance:
-            route = self.routes[s.group[i]]
-            s.route_pos[i] = (s.route_pos[i] + 1) % len(route)
-            s.waypoint[i] = route[s.route_pos[i]]
-            s.stuck_for[i] = 0.0
-        if len(advance):
-            s.best_dist[advance] = path_distance(pos[advance], s.waypoint[advance])
+        _advance_waypoints(
+            pos, s.group, s.route_pos, s.waypoint, s.best_dist, s.stuck_for, dt,
+            self.cfg.stuck_time, self.cfg.stuck_progress, self.targets, self.target_radius,
+            self._route_flat, self._route_start, self._route_len, nav.distance, nav.origin,
+            nav.resolution,
+        )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def _grid_value(grid, w, x, y, origin, resolution):
+    cx = min(max(int(math.floor((x - origin[0]) / resolution)), 0), grid.shape[1] - 1)
+    cy = min(max(int(math.floor((y - origin[1]) / resolution)), 0), grid.shape[2] - 1)
+    return grid[w, cx, cy]
+
+
+@numba.njit(cache=True)
+def _advance_waypoints(
+    pos, group, route_pos, waypoint, best, stuck, dt, stuck_time, progress, targets, radius,
+    route_flat, route_start, route_len, distance, origin, resolution,
+):  # fmt: skip
+    """In place: progress timers, and the next waypoint for whoever reached theirs or is stuck."""
+    for i in range(pos.shape[0]):
+        w = waypoint[i]
+        x, y = pos[i, 0], pos[i, 1]
+        d = _grid_value(distance, w, x, y, origin, resolution)
+        if d < best[i] - progress:
+            best[i] = d
+            stuck[i] = 0.0
+        else:
+            stuck[i] += dt
+        reached = math.hypot(targets[w, 0] - x, targets[w, 1] - y) < radius[w]
+        if reached or stuck[i] > stuck_time:
+            g = group[i]
+            route_pos[i] = (route_pos[i] + 1) % route_len[g]
+            waypoint[i] = route_flat[route_start[g] + route_pos[i]]
+            stuck[i] = 0.0
+            best[i] = _grid_value(distance, waypoint[i], x, y, origin, resolution)
 
 
 def _visible_from(origin: np.ndarray, points: np.ndarray, geometry: StaticGeometry) -> np.ndarray:

@@ -29,14 +29,6 @@ class NavField:
     direction: np.ndarray  # (W, nx, ny, 2) unit descent direction; zeros where undefined
     distance: np.ndarray  # (W, nx, ny) cost-weighted path length to the target, metres
 
-    def path_distance(self, pos: np.ndarray, waypoint: np.ndarray) -> np.ndarray:
-        """Distance along the walkable grid from each position (N, 2) to its waypoint (N,)."""
-        nx, ny = self.visible.shape[1:]
-        cells = np.floor((np.asarray(pos) - self.origin) / self.resolution).astype(np.int64)
-        cx = np.clip(cells[:, 0], 0, nx - 1)
-        cy = np.clip(cells[:, 1], 0, ny - 1)
-        return self.distance[waypoint, cx, cy]
-
 
 @numba.njit(cache=True)
 def _clearance(centres, grid_origin, cell_size, nx, ny, starts, indices, edges, discs):

@@ -153,7 +153,7 @@ class Simulator:
     def _crowd_velocities(self, robot_xy: np.ndarray, robot_vel: np.ndarray) -> np.ndarray:
         """Route bookkeeping, then the social-force model's velocities for the next period."""
         crowd, nav, grid = self.crowd, self.navfield, self.edge_grid
-        crowd.update_waypoints(self.ped_pos, self.cfg.crowd.update_period, nav.path_distance)
+        crowd.update_waypoints(self.ped_pos, self.cfg.crowd.update_period, nav)
         st = crowd.state
         goal_dir = desired_directions(
             self.ped_pos, st.waypoint, nav.targets, nav.origin, nav.resolution, nav.visible,
