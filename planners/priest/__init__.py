@@ -5,6 +5,8 @@ settings), ``PriestOptimizer`` with ``PlanningProblem`` and the ``InitialDistrib
 (CrowdSurfer plugs its learned prior in here), and ``Projector`` (the batched projection).
 """
 
+from crowdnav_bench.planning import register_planner
+
 from .bernstein import BernsteinBasis, make_basis
 from .config import PriestConfig
 from .obstacles import ObstacleField, downsample_scan, nearest_pedestrians
@@ -23,6 +25,9 @@ def make_planner(**settings: object) -> PriestPlanner:
     """Factory for the planner registry: keyword settings override ``PriestConfig`` fields
     (e.g. ``iterations=2`` for the paper's ablation)."""
     return PriestPlanner(**settings)
+
+
+register_planner("priest", make_planner)
 
 
 __all__ = [

@@ -1,0 +1,296 @@
+"""`crowdnav-eval`: run the paper's 20-goal protocol for planners x worlds x crowds x seeds.
+
+Exit status: 0 when every run finished, 1 when some run crashed (the others are kept), 2 on bad
+input (a one-line message naming the problem; nothing on disk is changed), 130 when
+interrupted (``--resume`` finishes the sweep).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Any, NoReturn
+
+MAX_PEDS = 400  # far above the paper's 55; more cannot be spawned apart in any built-in world
+MAX_SEEDS = 10_000
+DEFAULTS: dict[str, Any] = {
+    "planner": ["dwa"],
+    "peds": [35],
+    "world": ["lobby"],
+    "global_plan": True,
+    "changed_map": False,
+    "seeds": 1,
+    "first_seed": 0,
+    "goals": 20,
+    "time_limit": None,
+    "planner_option": {},
+}
+RESULT_OPTIONS = tuple(DEFAULTS)  # options that decide results; fixed for a resumed sweep
+
+
+class UsageError(Exception):
+    """Bad input; the CLI prints the message on one line and exits with status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:  # argparse's own errors: one line, status 2
+        raise UsageError(message)
+
+
+def _split(values: list[str] | None) -> list[str] | None:
+    if values is None:
+        return None
+    return [v.strip() for item in values for v in item.split(",") if v.strip()]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="crowdnav-eval", description=__doc__.splitlines()[0])
+    add = p.add_argument
+    add("--planner", action="append", help="planner name(s), comma-separated or repeated "
+        "(default dwa); --list-planners shows them")  # fmt: skip
+    add("--peds", action="append", help="crowd size(s), e.g. 35,55 (default 35)")
+    add(
+        "--world",
+        action="append",
+        help="built-in world(s), 'all', or world-file paths (default lobby)",
+    )
+    add("--no-global-plan", dest="global_plan", action="store_false", default=None,
+        help="path is the straight start-goal segment instead of the prior-map plan")  # fmt: skip
+    add("--changed-map", dest="changed_map", action="store_true", default=None,
+        help="add the world's unmapped obstacles")  # fmt: skip
+    add("--seeds", type=int, help="number of seeds per configuration (default 1)")
+    add("--first-seed", type=int, help="first seed (default 0); seeds are consecutive")
+    add("--goals", type=int, help="goals of the route per run (default 20)")
+    add(
+        "--time-limit", type=float, help="seconds per trial (default: 60 + 3 x path length / v_max)"
+    )
+    add("--planner-option", action="append", metavar="KEY=VALUE",
+        help="planner setting (JSON value), repeatable; applies to every planner")  # fmt: skip
+    add("--workers", type=int, default=1, help="parallel runs (default 1)")
+    add("--executor", choices=("local", "ray"), default="local")
+    add("--ray-address", help="Ray cluster address (default: start Ray on this machine)")
+    add("--out", help="output folder (default results/<sweep name>)")
+    add("--resume", action="store_true", help="finish the sweep already in --out")
+    add("--record", metavar="FILE.rrd", help="rerun recording of the runs (needs the recorder)")
+    add("--no-progress", dest="progress", action="store_false", help="no progress bars")
+    add("--list-planners", action="store_true", help="print the registered planners and exit")
+    return p
+
+
+def parse_options(args: argparse.Namespace) -> dict[str, Any]:
+    """Options given on the command line that decide results, checked for syntax."""
+    given: dict[str, Any] = {}
+    if args.planner is not None:
+        given["planner"] = _split(args.planner)
+    if args.peds is not None:
+        try:
+            given["peds"] = [int(v) for v in _split(args.peds)]
+        except ValueError as exc:
+            raise UsageError(f"--peds takes whole numbers, got {args.peds[-1]!r}") from exc
+    if args.world is not None:
+        given["world"] = _split(args.world)
+    for name in ("global_plan", "changed_map", "seeds", "first_seed", "goals", "time_limit"):
+        if getattr(args, name) is not None:
+            given[name] = getattr(args, name)
+    if args.planner_option is not None:
+        given["planner_option"] = dict(_key_value(kv) for kv in args.planner_option)
+    return given
+
+
+def _key_value(text: str) -> tuple[str, Any]:
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip():
+        raise UsageError(f"--planner-option takes KEY=VALUE, got {text!r}")
+    try:
+        return key.strip(), json.loads(value)
+    except json.JSONDecodeError:
+        return key.strip(), value
+
+
+def validate(options: dict[str, Any], workers: int) -> dict[str, Any]:
+    """Resolve 'all' and check every value against what exists; UsageError on the first problem."""
+    from crowdnav_bench.world.loader import BUILTIN_WORLDS
+
+    options = dict(options)
+    for name in ("planner", "world", "peds"):
+        if not options[name]:
+            raise UsageError(f"--{name} is empty")
+    if "all" in options["world"]:
+        options["world"] = list(BUILTIN_WORLDS)
+    for n in options["peds"]:
+        if not 0 <= n <= MAX_PEDS:
+            raise UsageError(f"--peds {n} is out of range 0..{MAX_PEDS}")
+    if not 1 <= options["seeds"] <= MAX_SEEDS:
+        raise UsageError(f"--seeds {options['seeds']} is out of range 1..{MAX_SEEDS}")
+    if options["first_seed"] < 0:
+        raise UsageError(f"--first-seed must be >= 0, got {options['first_seed']}")
+    if options["time_limit"] is not None and not 0 < options["time_limit"] < 1e6:
+        raise UsageError(f"--time-limit must be positive seconds, got {options['time_limit']}")
+    if not 1 <= workers <= 1024:
+        raise UsageError(f"--workers {workers} is out of range 1..1024")
+    for planner in options["planner"]:
+        _check_planner(planner, options["planner_option"])
+    for world in options["world"]:
+        _check_world(world, options)
+    return options
+
+
+def _check_world(name: str, options: dict[str, Any]) -> None:
+    from crowdnav_bench.envs.crowd_nav_env import resolve_world
+    from crowdnav_bench.world.loader import BUILTIN_WORLDS
+
+    is_path = os.sep in name or name.endswith((".yaml", ".yml"))
+    if not is_path and name.lower() not in BUILTIN_WORLDS:
+        raise UsageError(f"unknown world {name!r}; built-in: {', '.join(BUILTIN_WORLDS)}, or all")
+    if is_path and not Path(name).is_file():
+        raise UsageError(f"world file {name!r} does not exist")
+    try:
+        world = resolve_world(name)
+    except (OSError, ValueError) as exc:
+        raise UsageError(f"cannot load world {name!r}: {str(exc).splitlines()[0]}") from exc
+    if not 1 <= options["goals"] <= len(world.route):
+        raise UsageError(f"--goals {options['goals']}: world {name!r} has {len(world.route)} goals")
+    for n in options["peds"]:
+        try:
+            world.group_sizes(n)
+        except ValueError as exc:
+            raise UsageError(f"--peds {n}: {exc}") from exc
+
+
+def _check_planner(name: str, settings: dict[str, Any]) -> None:
+    from crowdnav_bench.planning import PlannerRegistryError, make_planner
+
+    try:
+        make_planner(name, **settings)
+    except PlannerRegistryError as exc:
+        raise UsageError(str(exc)) from exc
+    except (TypeError, ValueError) as exc:
+        raise UsageError(
+            f"planner {name!r} rejects its settings: {str(exc).splitlines()[0]}"
+        ) from exc
+
+
+def sweep_name(options: dict[str, Any]) -> str:
+    worlds = (
+        "all" if len(options["world"]) == 6 else "+".join(Path(w).stem for w in options["world"])
+    )
+    mode = ("global" if options["global_plan"] else "noglobal") + (
+        "-changed" if options["changed_map"] else ""
+    )
+    peds = "+".join(map(str, options["peds"]))
+    seeds = f"s{options['first_seed']}-{options['seeds']}"
+    return f"{'+'.join(options['planner'])}_{worlds}_p{peds}_{mode}_{seeds}"
+
+
+def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path, dict | None]:
+    """Options for the sweep (stored ones under --resume), the output folder, stored sweep."""
+    from crowdnav_bench.eval.results import ResultsError, ResultsStore
+
+    given = parse_options(args)
+    if args.resume:
+        if not args.out:
+            raise UsageError("--resume needs --out, the folder of the sweep to finish")
+        try:
+            stored = ResultsStore(args.out).read_sweep()
+        except ResultsError as exc:
+            raise UsageError(str(exc)) from exc
+        options = {**DEFAULTS, **stored.get("options", {})}
+        for key, value in given.items():
+            if key in ("world",) and value == ["all"]:
+                continue
+            if options.get(key) != value:
+                raise UsageError(
+                    f"--{key.replace('_', '-')} {value!r} differs from the sweep in {args.out} "
+                    f"({options.get(key)!r}); drop it to resume"
+                )
+        return options, Path(args.out), stored
+    options = validate({**DEFAULTS, **given}, args.workers)
+    return options, Path(args.out or Path("results") / sweep_name(options)), None
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    except UsageError as exc:
+        print(f"crowdnav-eval: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("crowdnav-eval: interrupted; run again with --resume to finish", file=sys.stderr)
+        return 130
+
+
+def _main(argv: list[str] | None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.list_planners:
+        from crowdnav_bench.planning import available_planners, discover
+
+        print("\n".join(available_planners()))
+        for where, why in sorted(discover().items()):
+            print(f"(not loaded: {where}: {why})", file=sys.stderr)
+        return 0
+    if args.record and importlib.util.find_spec("crowdnav_bench.recorder") is None:
+        raise UsageError("--record needs the recorder (crowdnav_bench.recorder), not installed")
+    if args.executor == "ray":
+        from crowdnav_bench.eval.executors import ray_available
+
+        if not ray_available():
+            raise UsageError("--executor ray needs Ray: pip install 'crowdnav-bench[ray]'")
+    options, out, stored = resolve(args)
+    return _run(args, options, out, stored)
+
+
+def _run(args, options: dict[str, Any], out: Path, stored: dict | None) -> int:
+    from crowdnav_bench.eval.results import ResultsError, ResultsStore, command_line, versions
+    from crowdnav_bench.eval.spec import RunSpec, expand_sweep
+    from crowdnav_bench.eval.sweep import run_sweep
+    from crowdnav_bench.eval.table import format_table
+
+    store = ResultsStore(out)
+    try:
+        store.check_writable()
+    except ResultsError as exc:
+        raise UsageError(str(exc)) from exc
+    if stored is not None:
+        specs = [RunSpec.from_dict(s) for s in stored["runs"]]
+        sweep = stored
+    else:
+        seeds = range(options["first_seed"], options["first_seed"] + options["seeds"])
+        specs = expand_sweep(
+            options["planner"], options["world"], options["peds"], seeds,
+            global_plan=options["global_plan"], changed_map=options["changed_map"],
+            goals=options["goals"], time_limit=options["time_limit"],
+            planner_settings=options["planner_option"],
+        )  # fmt: skip
+        sweep = {"versions": versions(), "command": command_line(), "options": options,
+                 "runs": [s.to_dict() for s in specs]}  # fmt: skip
+    try:  # check what is on disk before saying anything, so a refusal is one line
+        if stored is None and store.has_results():
+            store.start(sweep)  # raises: refuses to mix with the results there
+        if stored is not None and store.load(specs).repaired_tail:
+            print(f"crowdnav-eval: note: dropped a trial record cut off mid-write in "
+                  f"{store.trials_path}; its run starts again", file=sys.stderr)  # fmt: skip
+    except ResultsError as exc:
+        raise UsageError(str(exc)) from exc
+    print(f"crowdnav-eval: {len(specs)} run(s) -> {out}", file=sys.stderr)
+    try:
+        result = run_sweep(
+            specs, store, sweep, executor=args.executor, workers=args.workers,
+            resume=stored is not None, progress=args.progress, ray_address=args.ray_address,
+        )  # fmt: skip
+    except ResultsError as exc:
+        raise UsageError(str(exc)) from exc
+    for note in result.notes:
+        print(f"crowdnav-eval: note: {note}", file=sys.stderr)
+    print(format_table(result.summary))
+    print(f"results: {out / 'summary.json'}, {out / 'summary.csv'}, {out / 'trials.jsonl'}")
+    for error in result.errors:
+        print(f"crowdnav-eval: {error}", file=sys.stderr)
+    return 1 if result.errors else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

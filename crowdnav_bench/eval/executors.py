@@ -1,0 +1,152 @@
+"""Where runs execute: in this process, a local process pool, or Ray.
+
+Every executor calls `execute` (one run, start to finish) and streams its records back to the
+driver as they happen, through `events`: (record) for each trial and run record, or
+("error", run_id, message) when a run crashed outside any planner call. Results do not depend
+on the executor: a run's randomness comes only from its spec's seed.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import queue as queue_module
+import traceback
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+from crowdnav_bench.eval.spec import RunSpec
+
+Event = dict[str, Any]
+EXECUTORS = ("local", "ray")
+
+
+def execute_iter(spec_dict: dict) -> Iterator[Event]:
+    """Run one spec in the current process, yielding each record; a crash becomes an event."""
+    spec = RunSpec.from_dict(spec_dict)
+    try:
+        from crowdnav_bench.eval.protocol import iter_run
+
+        yield from iter_run(spec)
+    except Exception as exc:  # noqa: BLE001 - one broken run must not stop the sweep
+        last = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        yield {"type": "error", "run_id": spec.run_id, "message": last}
+
+
+def execute(spec_dict: dict, emit: Callable[[Event], None]) -> None:
+    for event in execute_iter(spec_dict):
+        emit(event)
+
+
+def run_inline(specs: Sequence[RunSpec]) -> Iterator[Event]:
+    """One run after another in this process (``--workers 1``), each record as it happens."""
+    for spec in specs:
+        yield from execute_iter(spec.to_dict())
+
+
+# --------------------------------------------------------------------------- process pool
+_QUEUE: Any = None
+
+
+def _init_worker(q) -> None:
+    global _QUEUE
+    _QUEUE = q
+
+
+def _pool_task(spec_dict: dict) -> None:
+    execute(spec_dict, _QUEUE.put)
+
+
+def run_pool(specs: Sequence[RunSpec], workers: int) -> Iterator[Event]:
+    """Runs spread over ``workers`` fresh (spawned) processes, records streamed back."""
+    # spawn, not fork: a forked child would inherit the driver's thread pools (numba, BLAS)
+    # and locks mid-state; a fresh interpreter per worker is the same everywhere.
+    ctx = mp.get_context("spawn")
+    q = ctx.Queue()
+    with ProcessPoolExecutor(
+        workers, mp_context=ctx, initializer=_init_worker, initargs=(q,)
+    ) as pool:
+        futures = {pool.submit(_pool_task, s.to_dict()): s for s in specs}
+        yield from _drain(q.get, futures, lambda f: f.done(), _future_error)
+
+
+def _future_error(future) -> str | None:
+    exc = future.exception()
+    return None if exc is None else f"{type(exc).__name__}: {exc}"
+
+
+def _drain(get, futures: dict, is_done, error_of) -> Iterator[Event]:
+    """Yield queued events until every task has finished and the queue is empty."""
+    pending = dict(futures)
+    while pending:
+        try:
+            yield get(timeout=0.2)
+            continue
+        except queue_module.Empty:
+            pass
+        for task in [t for t in pending if is_done(t)]:
+            spec = pending.pop(task)
+            message = error_of(task)
+            if message:  # the worker process itself died (killed, out of memory, ...)
+                yield {"type": "error", "run_id": spec.run_id, "message": message}
+    while True:  # records put just before the last task finished
+        try:
+            yield get(timeout=0.5)
+        except queue_module.Empty:
+            return
+
+
+# --------------------------------------------------------------------------- ray
+def ray_available() -> bool:
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def run_ray(specs: Sequence[RunSpec], workers: int, address: str | None = None) -> Iterator[Event]:
+    """Runs as Ray tasks (one CPU each) on the cluster at ``address``, or on a Ray instance
+    started on this machine with ``workers`` CPUs (Ray's old in-process ``local_mode`` is gone
+    from Ray 2.x, so "local" means a single-node cluster that ends with the sweep)."""
+    import ray
+    from ray.util.queue import Empty, Queue
+
+    started = not ray.is_initialized()
+    if started:
+        kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
+        if address:
+            kwargs["address"] = address
+        else:
+            kwargs["num_cpus"] = workers
+        ray.init(**kwargs)
+    try:
+        q = Queue()
+        task = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
+        refs = {task.remote(s.to_dict(), q): s for s in specs}
+
+        def get(timeout: float):
+            try:
+                return q.get(timeout=timeout)
+            except Empty as exc:
+                raise queue_module.Empty from exc
+
+        def is_done(ref) -> bool:
+            ready, _ = ray.wait([ref], timeout=0)
+            return bool(ready)
+
+        def error_of(ref) -> str | None:
+            try:
+                ray.get(ref)
+            except Exception as exc:  # noqa: BLE001
+                return f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
+            return None
+
+        yield from _drain(get, refs, is_done, error_of)
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def _ray_task(spec_dict: dict, q) -> None:
+    execute(spec_dict, q.put)

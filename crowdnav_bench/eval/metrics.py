@@ -1,0 +1,138 @@
+"""Metrics of one trial, of one run (20 trials) and of a group of runs over seeds.
+
+Definitions (docs/evaluator.md): time, path length and speed average over successful trials
+only (the paper's convention); social metrics cover every trial; compute time is wall-clock
+per `act` call, reported apart from everything else because it is the one measurement that
+cannot repeat bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+PERSONAL_SPACE = 1.2  # m, gap between the robot's and a pedestrian's discs (Hall's zone)
+FAILURES = ("pedestrian_collision", "static_collision", "timeout", "planner_error")
+
+
+class TrialMeter:
+    """Accumulates one trial's measurements step by step."""
+
+    def __init__(self, start_pose: Sequence[float], goal: Sequence[float], dt: float):
+        self.start = np.asarray(start_pose, dtype=float)
+        self.goal = np.asarray(goal, dtype=float)
+        self.dt = dt
+        self.prev = self.start.copy()
+        self.path_length = 0.0
+        self.rotation = 0.0
+        self.min_gap = math.inf
+        self.personal_time = 0.0
+        self.compute_us: list[int] = []
+        self.steps = 0
+
+    def step(self, pose: np.ndarray, min_gap: float, compute_s: float) -> None:
+        self.path_length += math.hypot(pose[0] - self.prev[0], pose[1] - self.prev[1])
+        self.rotation += abs(math.remainder(pose[2] - self.prev[2], 2 * math.pi))
+        self.prev = np.asarray(pose, dtype=float).copy()
+        self.min_gap = min(self.min_gap, float(min_gap))
+        if min_gap < PERSONAL_SPACE:
+            self.personal_time += self.dt
+        self.compute_us.append(round(compute_s * 1e6))
+        self.steps += 1
+
+    def path_irregularity(self) -> float | None:
+        """Rotation beyond what facing the goal once needs, per metre (Guzzi et al. 2013)."""
+        if self.path_length < 1e-6:
+            return None
+        dx, dy = self.goal - self.start[:2]
+        needed = abs(math.remainder(math.atan2(dy, dx) - self.start[2], 2 * math.pi))
+        return max(self.rotation - needed, 0.0) / self.path_length
+
+    def record(self, outcome: str, trial_time: float, reason: str | None) -> dict[str, Any]:
+        success = outcome == "success"
+        return {
+            "outcome": outcome,
+            "success": success,
+            "reason": reason,
+            "time": trial_time,
+            "steps": self.steps,
+            "path_length": self.path_length,
+            "speed": self.path_length / trial_time if trial_time > 0 else 0.0,
+            "min_pedestrian_distance": None if math.isinf(self.min_gap) else self.min_gap,
+            "personal_space_time": round(self.personal_time, 9),
+            "path_irregularity": self.path_irregularity(),
+            "start": self.start.tolist(),
+            "goal": self.goal.tolist(),
+            "end": self.prev.tolist(),
+            "compute_us": self.compute_us,
+        }
+
+
+def _mean(values: Sequence[float]) -> float | None:
+    return float(np.mean(values)) if len(values) else None
+
+
+def run_summary(trials: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The paper's per-run figures from its trial records (ordered by trial index)."""
+    ok = [t for t in trials if t["success"]]
+    outcomes = [t["outcome"] for t in trials]
+    gaps = [
+        t["min_pedestrian_distance"] for t in trials if t["min_pedestrian_distance"] is not None
+    ]
+    total_time = sum(t["time"] for t in trials)
+    irregular = [t["path_irregularity"] for t in ok if t["path_irregularity"] is not None]
+    metrics = {
+        "trials": len(trials),
+        "successes": len(ok),
+        "success_rate": len(ok) / len(trials) if trials else None,
+        "avg_time": _mean([t["time"] for t in ok]),
+        "avg_path_length": _mean([t["path_length"] for t in ok]),
+        "avg_speed": _mean([t["speed"] for t in ok]),
+        **{f"{name}s": outcomes.count(name) for name in FAILURES},
+        "min_pedestrian_distance": min(gaps) if gaps else None,
+        "mean_min_pedestrian_distance": _mean(gaps),
+        "personal_space_time": round(sum(t["personal_space_time"] for t in trials), 9),
+        "personal_space_fraction": (
+            sum(t["personal_space_time"] for t in trials) / total_time if total_time else None
+        ),
+        "path_irregularity": _mean(irregular),
+        "sim_time": round(total_time, 9),
+    }
+    steps = np.concatenate([np.asarray(t["compute_us"], float) for t in trials] or [np.zeros(0)])
+    timing = {
+        "compute_median_ms": float(np.median(steps)) / 1e3 if len(steps) else None,
+        "compute_p95_ms": float(np.percentile(steps, 95)) / 1e3 if len(steps) else None,
+        "compute_steps": len(steps),
+    }
+    return {"metrics": metrics, "timing": timing}
+
+
+def confidence_interval(values: Sequence[float], level: float = 0.95) -> tuple[float, float | None]:
+    """Mean and half-width of the Student-t interval (None with fewer than two values)."""
+    arr = np.asarray(values, dtype=float)
+    mean = float(arr.mean())
+    if len(arr) < 2:
+        return mean, None
+    from scipy import stats
+
+    half = stats.t.ppf(0.5 + level / 2, len(arr) - 1) * arr.std(ddof=1) / math.sqrt(len(arr))
+    return mean, float(half)
+
+
+def aggregate(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Mean and 95% CI over seeds of every run-level figure (metrics and timing)."""
+    out: dict[str, Any] = {"seeds": [r["spec"]["seed"] for r in runs]}
+    for part in ("metrics", "timing"):
+        fields = {}
+        for key in runs[0][part]:
+            values = [r[part][key] for r in runs if r[part][key] is not None]
+            if not values:
+                fields[key] = {"mean": None, "ci95": None, "n": 0}
+                continue
+            mean, half = confidence_interval(values)
+            fields[key] = {"mean": mean, "ci95": half, "n": len(values)}
+        out[part] = fields
+    return out

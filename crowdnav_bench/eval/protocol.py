@@ -1,0 +1,207 @@
+"""The paper's protocol for one run: successive goals through a crowd that keeps running.
+
+Trial i drives from where trial i-1 ended to route goal i. A trial succeeds when the env
+reports the goal reached (within the goal tolerance) before any collision and within the time
+limit. After a failure the robot is put at the goal it failed to reach, keeping its heading,
+and the next trial starts there; the crowd is never reset within a run. A planner that raises,
+or returns a command that is not two finite numbers, fails only the current trial
+(``planner_error``, the reason recorded).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import numpy as np
+
+from crowdnav_bench.eval.metrics import TrialMeter, run_summary
+from crowdnav_bench.eval.spec import RunSpec
+
+
+class PlannerFailure(Exception):
+    """The planner broke the interface; the message is the recorded reason."""
+
+
+@contextmanager
+def single_thread():
+    """numpy's BLAS/OpenMP pools and torch limited to one thread while a run executes.
+
+    Compute time per step is then comparable across planners and machines and is not inflated
+    by workers fighting over cores; torch is limited only if a planner already imported it (the
+    evaluator never imports torch itself).
+    """
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1):
+        torch = sys.modules.get("torch")
+        previous = torch.get_num_threads() if torch is not None else None
+        if torch is not None:
+            torch.set_num_threads(1)
+        try:
+            yield
+        finally:
+            if torch is not None and previous is not None:
+                torch.set_num_threads(previous)
+
+
+def trial_seed(run_seed: int, trial: int) -> int:
+    """Independent, reproducible seed for the planner's randomness in one trial."""
+    return int(np.random.SeedSequence([run_seed, trial]).generate_state(1)[0])
+
+
+def make_env(spec: RunSpec, control_period: float):
+    from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
+
+    return CrowdNavEnv(
+        world=spec.world,
+        num_pedestrians=spec.peds,
+        global_plan=spec.global_plan,
+        changed_map=spec.changed_map,
+        control_period=control_period,
+        sim_config=spec.sim() or None,
+        goal_tolerance=spec.goal_tolerance,
+        time_limit=spec.time_limit,
+    )
+
+
+def iter_run(spec: RunSpec, planner=None) -> Iterator[dict[str, Any]]:
+    """Run one spec; yield a record per finished trial, then the run's record.
+
+    ``planner`` overrides the registry lookup (tests hand in scripted planners).
+    """
+    if planner is None:
+        from crowdnav_bench.planning import make_planner
+
+        planner = make_planner(spec.planner, **spec.settings())
+    with single_thread():
+        env = make_env(spec, float(planner.control_period))
+        route = env.world.route
+        if not 1 <= spec.goals <= len(route):
+            raise ValueError(f"goals must be 1..{len(route)} for world {spec.world!r}")
+        began = time.perf_counter()
+        trials = []
+        start = env.world.robot_start
+        options: dict[str, Any] = {"start": (start.x, start.y, start.yaw), "goal": route[0]}
+        obs, info = env.reset(seed=spec.seed, options=options)
+        for i in range(spec.goals):
+            if i:
+                if "start" in options:
+                    wait_until_clear(env, options["start"])
+                obs, info = env.reset(options=options)
+            record = run_trial(env, planner, obs, info, trial_seed(spec.seed, i))
+            record.update(type="trial", run_id=spec.run_id, trial=i)
+            trials.append(record)
+            yield record
+            options = {"goal": route[(i + 1) % len(route)], "keep_crowd": True}
+            if not record["success"]:  # put the robot at the goal it failed to reach
+                options["start"] = (*route[i], record["end"][2])
+        yield run_record(spec, env, planner, trials, time.perf_counter() - began)
+
+
+CLEAR_GAP = 0.3  # m between the robot's disc and any pedestrian's at a restart spot
+CLEAR_WAIT = 5.0  # s of crowd time the robot waits, parked, for its restart spot to clear
+
+
+def wait_until_clear(env, spot: tuple[float, float, float]) -> float:
+    """Let the crowd run (robot parked where it failed, outside any trial) until nobody stands
+    within `CLEAR_GAP` of the robot's disc at ``spot``, at most `CLEAR_WAIT` seconds.
+
+    Teleporting the robot onto a pedestrian would count as that next trial's collision at its
+    first step, an artefact of the protocol rather than the planner's doing. Returns the wait.
+    """
+    obs, info = env.reset(options={"goal": spot[:2], "keep_crowd": True})
+    waited, dt = 0.0, env.cfg.control_period
+    reach = env.cfg.robot.radius + env.cfg.crowd.radius + CLEAR_GAP
+    while waited < CLEAR_WAIT:
+        x, y, yaw = info["pose"]
+        rel = obs["pedestrians"][obs["pedestrians_mask"] > 0.5, :2].astype(np.float64)
+        c, s = math.cos(yaw), math.sin(yaw)
+        world = np.stack([x + c * rel[:, 0] - s * rel[:, 1], y + s * rel[:, 0] + c * rel[:, 1]], 1)
+        if not len(world) or np.hypot(*(world - spot[:2]).T).min() > reach:
+            break
+        obs, _, _, _, info = env.step((0.0, 0.0))
+        waited += dt
+    return waited
+
+
+def run_trial(env, planner, obs, info, seed: int) -> dict[str, Any]:
+    meter = TrialMeter(info["pose"], env.goal, env.cfg.control_period)
+    record = _run_trial(env, planner, obs, meter, seed)
+    record["time_limit"] = float(env.time_limit)
+    return record
+
+
+def _run_trial(env, planner, obs, meter: TrialMeter, seed: int) -> dict[str, Any]:
+    try:
+        planner.reset({**env.env_info(), "seed": seed})
+    except Exception as exc:  # noqa: BLE001 - a broken planner fails its trial, not the run
+        return meter.record("planner_error", 0.0, f"reset raised {_reason(exc)}")
+    while True:
+        t0 = time.perf_counter()
+        try:
+            action = planner.act(obs)
+            elapsed = time.perf_counter() - t0
+            command = _valid_command(action)
+        except Exception as exc:  # noqa: BLE001
+            reason = str(exc) if isinstance(exc, PlannerFailure) else f"act raised {_reason(exc)}"
+            return meter.record("planner_error", env.trial_time, reason)
+        obs, _, terminated, truncated, info = env.step(command)
+        meter.step(info["pose"], info["min_pedestrian_distance"], elapsed)
+        if terminated or truncated:
+            return meter.record(info["outcome"], info["trial_time"], None)
+
+
+def _valid_command(action) -> np.ndarray:
+    try:
+        arr = np.asarray(action, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise PlannerFailure(f"act returned {action!r}, not (v, omega)") from exc
+    if arr.shape != (2,):
+        raise PlannerFailure(f"act returned shape {arr.shape}, expected (v, omega)")
+    if not np.all(np.isfinite(arr)):
+        raise PlannerFailure(f"act returned a non-finite command {arr.tolist()}")
+    return arr
+
+
+def _reason(exc: BaseException) -> str:
+    frame = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
+    where = f" at {frame.filename.rsplit('/', 1)[-1]}:{frame.lineno}" if frame else ""
+    return f"{type(exc).__name__}: {exc}{where}".replace("\n", " ")
+
+
+def run_record(spec: RunSpec, env, planner, trials: list, wall: float) -> dict[str, Any]:
+    from crowdnav_bench.sim.config import config_to_dict
+
+    summary = run_summary(trials)
+    settings = planner.settings() if hasattr(planner, "settings") else spec.settings()
+    return {
+        "type": "run",
+        "run_id": spec.run_id,
+        "spec": spec.to_dict(),
+        **summary,
+        "timing": {**summary["timing"], "wall_s": wall},
+        "config": {
+            "sim": config_to_dict(env.cfg),
+            "env_info": env.env_info(),
+            "planner": {"name": planner.name, "settings": _jsonable(settings)},
+            "world_source": str(env.world.source),
+        },
+    }
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, np.generic):
+        return value.item()
+    return value if isinstance(value, str | int | float | bool | type(None)) else repr(value)

@@ -1,0 +1,105 @@
+"""What one evaluation run is: a planner on a world, crowd size, mode and seed."""
+
+from __future__ import annotations
+
+import itertools
+import json
+from collections.abc import Iterable, Mapping
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+DEFAULT_GOALS = 20
+DEFAULT_GOAL_TOLERANCE = 0.5  # m, the paper's success radius
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of the 20-goal protocol. Everything that decides its results is in here.
+
+    ``planner_settings`` is a JSON object (sorted keys) so specs stay hashable and comparable
+    after a round trip through a results file.
+    """
+
+    planner: str
+    world: str  # built-in name or world-file path
+    peds: int
+    seed: int
+    global_plan: bool = True
+    changed_map: bool = False
+    goals: int = DEFAULT_GOALS
+    goal_tolerance: float = DEFAULT_GOAL_TOLERANCE
+    time_limit: float | None = None  # s per trial; None: the env's path-length rule
+    planner_settings: str = "{}"
+    sim_overrides: str = "{}"  # JSON of SimConfig overrides (tests use small ones)
+    extra: tuple[tuple[str, Any], ...] = field(default=())
+
+    @property
+    def mode(self) -> str:
+        plan = "global" if self.global_plan else "noglobal"
+        return f"{plan}-changed" if self.changed_map else plan
+
+    @property
+    def group(self) -> tuple[str, str, int, str]:
+        """Runs that differ only in the seed: averaged together with a confidence interval."""
+        return (self.planner, self.world, self.peds, self.mode)
+
+    @property
+    def run_id(self) -> str:
+        return f"{self.planner}/{self.world}/p{self.peds}/{self.mode}/s{self.seed}"
+
+    def settings(self) -> dict[str, Any]:
+        return json.loads(self.planner_settings)
+
+    def sim(self) -> dict[str, Any]:
+        return json.loads(self.sim_overrides)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d.pop("extra")
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> RunSpec:
+        known = set(cls.__dataclass_fields__) - {"extra"}
+        unknown = set(d) - known
+        if unknown:
+            raise ValueError(f"run spec has unknown field(s) {sorted(unknown)}")
+        return cls(**{k: d[k] for k in known if k in d})
+
+
+def canonical_json(value: Any) -> str:
+    return json.dumps(value, sort_keys=True, separators=(",", ":"))
+
+
+def expand_sweep(
+    planners: Iterable[str],
+    worlds: Iterable[str],
+    peds: Iterable[int],
+    seeds: Iterable[int],
+    global_plan: bool = True,
+    changed_map: bool = False,
+    goals: int = DEFAULT_GOALS,
+    time_limit: float | None = None,
+    planner_settings: Mapping[str, Any] | None = None,
+    sim_overrides: Mapping[str, Any] | None = None,
+    goal_tolerance: float = DEFAULT_GOAL_TOLERANCE,
+) -> list[RunSpec]:
+    """Every run of a sweep in a fixed order (planner, world, crowd size, seed)."""
+    settings = canonical_json(dict(planner_settings or {}))
+    sim = canonical_json(dict(sim_overrides or {}))
+    return [
+        RunSpec(
+            planner=p,
+            world=w,
+            peds=int(n),
+            seed=int(s),
+            global_plan=global_plan,
+            changed_map=changed_map,
+            goals=goals,
+            goal_tolerance=goal_tolerance,
+            time_limit=time_limit,
+            planner_settings=settings,
+            sim_overrides=sim,
+        )  # fmt: skip
+        for p, w, n, s in itertools.product(planners, worlds, peds, seeds)
+    ]

@@ -1,0 +1,125 @@
+"""The driver of a sweep: fan runs out, write every record as it arrives, resume.
+
+Records arrive from the executor in whatever order the runs finish; files are keyed by run id
+and trial index and summaries are built in the sweep's own order, so the summary is the same
+whichever executor and worker count produced it. On ``resume`` finished runs are kept, and a
+run that was cut off mid-way is run again from its start (the crowd's state at the cut is not
+stored, and re-running is exact): trials already on disk are checked against the rerun's and
+only the missing ones are appended.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from crowdnav_bench.eval import executors
+from crowdnav_bench.eval.results import ResultsStore, Stored
+from crowdnav_bench.eval.spec import RunSpec
+
+WALL_CLOCK_FIELDS = ("compute_us",)  # the only trial fields allowed to differ on a rerun
+
+
+@dataclass
+class SweepOutcome:
+    summary: dict[str, Any]
+    errors: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+
+def events_for(
+    specs: Sequence[RunSpec], executor: str, workers: int, ray_address: str | None = None
+) -> Iterator[dict]:
+    if not specs:
+        return iter(())
+    if executor == "ray":
+        return executors.run_ray(specs, workers, ray_address)
+    if workers <= 1:
+        return executors.run_inline(specs)
+    return executors.run_pool(specs, min(workers, len(specs)))
+
+
+def run_sweep(
+    specs: Sequence[RunSpec],
+    store: ResultsStore,
+    sweep: Mapping[str, Any],
+    *,
+    executor: str = "local",
+    workers: int = 1,
+    resume: bool = False,
+    progress: bool = True,
+    ray_address: str | None = None,
+) -> SweepOutcome:
+    """Run every spec not yet finished in ``store``; return the final summary."""
+    if resume:
+        stored = store.load(specs)
+    else:
+        store.start(sweep)
+        stored = Stored()
+    outcome = SweepOutcome(summary={})
+    if stored.repaired_tail:
+        outcome.notes.append(f"dropped a trial record cut off mid-write in {store.trials_path}")
+    runs = dict(stored.runs)
+    pending = [s for s in specs if s.run_id not in runs]
+    todo = sum(s.goals - len(stored.trials.get(s.run_id, {})) for s in pending)
+    bar = _progress(todo, len(specs) - len(pending), len(specs), progress)
+    broken: set[str] = set()
+    goals = {s.run_id: s.goals for s in specs}
+    seen: dict[str, int] = {}
+    try:
+        for event in events_for(pending, executor, workers, ray_address):
+            run_id, kind = event["run_id"], event["type"]
+            if kind == "trial":
+                seen[run_id] = seen.get(run_id, 0) + 1
+                known = stored.trials.get(run_id, {}).get(event["trial"])
+                if known is None:
+                    store.append(event)
+                    bar.update(1)
+                elif _deterministic(known) != _deterministic(event):
+                    broken.add(run_id)
+                    outcome.errors.append(
+                        f"run {run_id} trial {event['trial']} differs from the stored record "
+                        f"(code or dependencies changed since it was written?); run not finished"
+                    )
+            elif kind == "run" and run_id not in broken:
+                store.append(event)
+                runs[run_id] = event
+                store.write_summary(sweep, specs, runs)
+                bar.set_postfix_str(f"runs {len(runs)}/{len(specs)}")
+            elif kind == "error":
+                outcome.errors.append(f"run {run_id} failed: {event['message']}")
+                left = goals[run_id] - max(seen.get(run_id, 0), len(stored.trials.get(run_id, {})))
+                bar.update(max(left, 0))
+    finally:
+        bar.close()
+    outcome.summary = store.write_summary(sweep, specs, runs)
+    return outcome
+
+
+def _deterministic(record: Mapping[str, Any]) -> str:
+    kept = {k: v for k, v in record.items() if k not in WALL_CLOCK_FIELDS}
+    return json.dumps(kept, sort_keys=True)
+
+
+class _NoBar:
+    def update(self, n: int) -> None:
+        pass
+
+    def set_postfix_str(self, s: str) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def _progress(total: int, done_runs: int, runs: int, enabled: bool):
+    if not enabled:
+        return _NoBar()
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, unit="trial", desc="trials", file=sys.stderr, dynamic_ncols=True)
+    bar.set_postfix_str(f"runs {done_runs}/{runs}")
+    return bar
