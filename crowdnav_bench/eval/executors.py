@@ -8,8 +8,10 @@ on the executor: a run's randomness comes only from its spec's seed.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import queue as queue_module
+import tempfile
 import traceback
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -119,7 +121,11 @@ def run_ray(specs: Sequence[RunSpec], workers: int, address: str | None = None) 
             kwargs["address"] = address
         else:
             kwargs["num_cpus"] = workers
-        ray.init(**kwargs)
+        # Ray puts the driver's working directory on every worker's sys.path; run from a
+        # source checkout, that directory's crowdnav_bench/ would shadow the installed package
+        # (which alone maps planners/ and baselines/ inside it). Start Ray from a neutral one.
+        with contextlib.chdir(tempfile.gettempdir()):
+            ray.init(**kwargs)
     try:
         q = Queue()
         task = ray.remote(num_cpus=1, max_retries=0)(_ray_task)

@@ -35,22 +35,28 @@ def rollout_digest(env_id: str, seed: int = 7, steps: int = 200) -> str:
     return h.hexdigest()
 
 
-def test_all_six_ids_registered_on_import_without_torch():
+def test_all_six_ids_registered_on_import_without_torch(tmp_path):
     assert set(IDS) == {
         f"CrowdNav-{w}-v0"
         for w in ("Lobby", "Cumberland", "Freiburg", "Autolab", "Square", "Hospital")
     }
     code = "import sys, crowdnav_bench; assert 'torch' not in sys.modules; print('ok')"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    # cwd outside the checkout, so the installed package is what gets imported
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True
+    )
     assert out.stdout.strip() == "ok"
 
 
-def test_make_with_module_prefix_in_a_fresh_interpreter():
+def test_make_with_module_prefix_in_a_fresh_interpreter(tmp_path):
     code = (
         "import gymnasium as gym; env = gym.make('crowdnav_bench:CrowdNav-Lobby-v0');"
         "obs, _ = env.reset(seed=0); print(obs['scan'].shape)"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    # cwd outside the checkout, so the installed package is what gets imported
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True
+    )
     assert out.stdout.strip() == "(1080,)"
 
 

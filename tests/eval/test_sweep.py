@@ -49,7 +49,9 @@ def test_kill_half_way_then_resume_gives_the_same_summary(crowd_world, tmp_path)
     out = tmp_path / "killed"
     argv = ["--planner", "pure_pursuit,dwa", "--world", crowd_world, "--peds", "4", "--goals", "3",
             "--seeds", "2", "--time-limit", "30", "--no-progress", "--out", str(out)]  # fmt: skip
-    proc = subprocess.Popen([sys.executable, "-m", "crowdnav_bench.eval.cli", *argv],
+    # cwd outside the checkout: `python -m` puts the cwd first on sys.path, and the source tree's
+    # crowdnav_bench/ would shadow the installed package (which maps planners/ inside it).
+    proc = subprocess.Popen([sys.executable, "-m", "crowdnav_bench.eval.cli", *argv], cwd=tmp_path,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
     trials = out / "trials.jsonl"
     deadline = time.monotonic() + 120
