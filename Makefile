@@ -1,11 +1,14 @@
-# Set-up and the two everyday commands (README): `make demo` runs the main job on the shipped
-# defaults, `make test` runs the tests. Both create .venv and install everything on first use.
+# Set-up and the two everyday commands (README): `make eval` runs the main job (the 20-goal
+# evaluation) on the shipped defaults, `make test` runs the tests. Both create .venv and install
+# everything on first use.
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint format bench clean
+EVAL_OUT := results/make_eval
+
+.PHONY: eval demo test lint format bench clean
 
 $(STAMP): pyproject.toml setup.py constraints.txt
 	$(PY) -m venv $(VENV)
@@ -13,6 +16,11 @@ $(STAMP): pyproject.toml setup.py constraints.txt
 	$(BIN)/pip install --quiet -c constraints.txt torch==2.13.0
 	$(BIN)/pip install --quiet -c constraints.txt ".[test,ray]"
 	touch $(STAMP)
+
+eval: $(STAMP)
+	rm -rf $(EVAL_OUT)
+	$(BIN)/crowdnav-eval --planner pure_pursuit,dwa,social_force,priest --peds 55 --world lobby \
+		--seeds 1 --workers 2 --out $(EVAL_OUT)
 
 demo: $(STAMP)
 	$(BIN)/crowdnav-demo

@@ -79,9 +79,9 @@ def test_same_seed_rollout_is_bit_identical(env_id):
 
 
 def test_same_seed_in_a_worker_process_is_bit_identical():
-    here = [rollout_digest(i, steps=100) for i in IDS[:2]]
+    here = [rollout_digest(i) for i in IDS]
     with mp.get_context("spawn").Pool(1) as pool:
-        there = pool.starmap(rollout_digest, [(i, 7, 100) for i in IDS[:2]])
+        there = pool.map(rollout_digest, IDS)
     assert here == there
 
 
