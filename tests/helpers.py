@@ -1,4 +1,13 @@
-"""Small constructed worlds shared by the simulator and env tests."""
+"""Small constructed worlds and rollout helpers shared by the simulator and env tests.
+
+This module is importable by name (pytest's pythonpath holds tests/), so worker processes can
+unpickle functions defined here; functions defined in test modules they could not.
+"""
+
+import hashlib
+
+import gymnasium as gym
+import numpy as np
 
 from crowdnav_bench.world.schema import (
     Extent,
@@ -35,3 +44,21 @@ def room(
         route=((s - 1.0, s - 1.0), (1.0, s - 1.0)),
         free_regions=(Region(0.5, s - 0.5, 0.5, s - 0.5),),
     )
+
+
+def rollout_digest(env_id: str, seed: int = 7, steps: int = 200) -> str:
+    """SHA-256 of every observation, reward, flag and pose of a seeded random rollout."""
+    env = gym.make(env_id)
+    env.action_space.seed(seed)
+    h = hashlib.sha256()
+    obs, info = env.reset(seed=seed)
+    for _ in range(steps):
+        for key in sorted(obs):
+            h.update(obs[key].tobytes())
+        h.update(info["pose"].tobytes())
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        h.update(np.array([reward, terminated, truncated], dtype=np.float64).tobytes())
+        if terminated or truncated:
+            obs, info = env.reset()
+    env.close()
+    return h.hexdigest()

@@ -1,6 +1,5 @@
 """The Gymnasium env: API conformance, determinism, options, bad input, rendering."""
 
-import hashlib
 import multiprocessing as mp
 import subprocess
 import sys
@@ -9,30 +8,13 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from helpers import rollout_digest
 
 import crowdnav_bench
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 from crowdnav_bench.world.geometry import signed_distance, static_geometry
 
 IDS = crowdnav_bench.ENV_IDS
-
-
-def rollout_digest(env_id: str, seed: int = 7, steps: int = 200) -> str:
-    """SHA-256 of every observation, reward, flag and pose of a seeded random rollout."""
-    env = gym.make(env_id)
-    env.action_space.seed(seed)
-    h = hashlib.sha256()
-    obs, info = env.reset(seed=seed)
-    for _ in range(steps):
-        for key in sorted(obs):
-            h.update(obs[key].tobytes())
-        h.update(info["pose"].tobytes())
-        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
-        h.update(np.array([reward, terminated, truncated], dtype=np.float64).tobytes())
-        if terminated or truncated:
-            obs, info = env.reset()
-    env.close()
-    return h.hexdigest()
 
 
 def test_all_six_ids_registered_on_import_without_torch(tmp_path):
