@@ -75,7 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
     add("--ray-address", help="Ray cluster address (default: start Ray on this machine)")
     add("--out", help="output folder (default results/<sweep name>)")
     add("--resume", action="store_true", help="finish the sweep already in --out")
-    add("--record", metavar="FILE.rrd", help="rerun recording of the runs (needs the recorder)")
+    add("--record", metavar="FILE.rrd",
+        help="rerun recording, one file per run (several runs: FILE.<run id>.rrd)")  # fmt: skip
     add("--no-progress", dest="progress", action="store_false", help="no progress bars")
     add("--list-planners", action="store_true", help="print the registered planners and exit")
     return p
@@ -232,8 +233,15 @@ def _main(argv: list[str] | None) -> int:
         for where, why in sorted(discover().items()):
             print(f"(not loaded: {where}: {why})", file=sys.stderr)
         return 0
-    if args.record and importlib.util.find_spec("crowdnav_bench.recorder") is None:
-        raise UsageError("--record needs the recorder (crowdnav_bench.recorder), not installed")
+    if args.record:
+        if importlib.util.find_spec("rerun") is None:
+            raise UsageError("--record needs rerun-sdk: pip install 'crowdnav-bench[viz]'")
+        from crowdnav_bench.recorder.paths import check_record_path
+
+        try:
+            check_record_path(args.record)
+        except ValueError as exc:
+            raise UsageError(f"--record: {exc}") from exc
     if args.executor == "ray":
         from crowdnav_bench.eval.executors import ray_available
 
@@ -276,10 +284,22 @@ def _run(args, options: dict[str, Any], out: Path, stored: dict | None) -> int:
     except ResultsError as exc:
         raise UsageError(str(exc)) from exc
     print(f"crowdnav-eval: {len(specs)} run(s) -> {out}", file=sys.stderr)
+    record = None
+    if args.record:
+        from crowdnav_bench.recorder.paths import recording_paths
+
+        paths = recording_paths(args.record, [s.run_id for s in specs])
+        for path in paths.values():
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise UsageError(f"--record: cannot create {path.parent}: {exc.strerror}") from exc
+        record = {rid: str(path.resolve()) for rid, path in paths.items()}
     try:
         result = run_sweep(
             specs, store, sweep, executor=args.executor, workers=args.workers,
             resume=stored is not None, progress=args.progress, ray_address=args.ray_address,
+            record=record,
         )  # fmt: skip
     except ResultsError as exc:
         raise UsageError(str(exc)) from exc

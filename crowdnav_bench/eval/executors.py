@@ -13,7 +13,7 @@ import multiprocessing as mp
 import queue as queue_module
 import tempfile
 import traceback
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
@@ -23,27 +23,38 @@ Event = dict[str, Any]
 EXECUTORS = ("local", "ray")
 
 
-def execute_iter(spec_dict: dict) -> Iterator[Event]:
-    """Run one spec in the current process, yielding each record; a crash becomes an event."""
+def execute_iter(spec_dict: dict, record_to: str | None = None) -> Iterator[Event]:
+    """Run one spec in the current process, yielding each record; a crash becomes an event.
+
+    ``record_to`` names the run's rerun recording (``--record``), or None for no recording.
+    """
     spec = RunSpec.from_dict(spec_dict)
     try:
         from crowdnav_bench.eval.protocol import iter_run
 
-        yield from iter_run(spec)
+        recorder = None
+        if record_to is not None:
+            from crowdnav_bench.recorder import Recorder
+
+            recorder = Recorder(record_to)
+        yield from iter_run(spec, recorder=recorder)
     except Exception as exc:  # noqa: BLE001 - one broken run must not stop the sweep
         last = traceback.format_exception_only(type(exc), exc)[-1].strip()
         yield {"type": "error", "run_id": spec.run_id, "message": last}
 
 
-def execute(spec_dict: dict, emit: Callable[[Event], None]) -> None:
-    for event in execute_iter(spec_dict):
+def execute(spec_dict: dict, emit: Callable[[Event], None], record_to: str | None = None) -> None:
+    for event in execute_iter(spec_dict, record_to):
         emit(event)
 
 
-def run_inline(specs: Sequence[RunSpec]) -> Iterator[Event]:
+RecordPaths = Mapping[str, str]  # run id -> recording file
+
+
+def run_inline(specs: Sequence[RunSpec], record: RecordPaths | None = None) -> Iterator[Event]:
     """One run after another in this process (``--workers 1``), each record as it happens."""
     for spec in specs:
-        yield from execute_iter(spec.to_dict())
+        yield from execute_iter(spec.to_dict(), (record or {}).get(spec.run_id))
 
 
 # --------------------------------------------------------------------------- process pool
@@ -55,11 +66,13 @@ def _init_worker(q) -> None:
     _QUEUE = q
 
 
-def _pool_task(spec_dict: dict) -> None:
-    execute(spec_dict, _QUEUE.put)
+def _pool_task(spec_dict: dict, record_to: str | None) -> None:
+    execute(spec_dict, _QUEUE.put, record_to)
 
 
-def run_pool(specs: Sequence[RunSpec], workers: int) -> Iterator[Event]:
+def run_pool(
+    specs: Sequence[RunSpec], workers: int, record: RecordPaths | None = None
+) -> Iterator[Event]:
     """Runs spread over ``workers`` fresh (spawned) processes, records streamed back."""
     # spawn, not fork: a forked child would inherit the driver's thread pools (numba, BLAS)
     # and locks mid-state; a fresh interpreter per worker is the same everywhere.
@@ -68,7 +81,9 @@ def run_pool(specs: Sequence[RunSpec], workers: int) -> Iterator[Event]:
     with ProcessPoolExecutor(
         workers, mp_context=ctx, initializer=_init_worker, initargs=(q,)
     ) as pool:
-        futures = {pool.submit(_pool_task, s.to_dict()): s for s in specs}
+        futures = {
+            pool.submit(_pool_task, s.to_dict(), (record or {}).get(s.run_id)): s for s in specs
+        }
         yield from _drain(q.get, futures, lambda f: f.done(), _future_error)
 
 
@@ -107,7 +122,12 @@ def ray_available() -> bool:
     return True
 
 
-def run_ray(specs: Sequence[RunSpec], workers: int, address: str | None = None) -> Iterator[Event]:
+def run_ray(
+    specs: Sequence[RunSpec],
+    workers: int,
+    address: str | None = None,
+    record: RecordPaths | None = None,
+) -> Iterator[Event]:
     """Runs as Ray tasks (one CPU each) on the cluster at ``address``, or on a Ray instance
     started on this machine with ``workers`` CPUs (Ray's old in-process ``local_mode`` is gone
     from Ray 2.x, so "local" means a single-node cluster that ends with the sweep)."""
@@ -129,7 +149,8 @@ def run_ray(specs: Sequence[RunSpec], workers: int, address: str | None = None) 
     try:
         q = Queue()
         task = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
-        refs = {task.remote(s.to_dict(), q): s for s in specs}
+        # Recordings are written where each task runs: on a remote cluster, the workers' disks.
+        refs = {task.remote(s.to_dict(), q, (record or {}).get(s.run_id)): s for s in specs}
 
         def get(timeout: float):
             try:
@@ -154,5 +175,5 @@ def run_ray(specs: Sequence[RunSpec], workers: int, address: str | None = None) 
             ray.shutdown()
 
 
-def _ray_task(spec_dict: dict, q) -> None:
-    execute(spec_dict, q.put)
+def _ray_task(spec_dict: dict, q, record_to: str | None) -> None:
+    execute(spec_dict, q.put, record_to)

@@ -70,10 +70,11 @@ def make_env(spec: RunSpec, control_period: float):
     )
 
 
-def iter_run(spec: RunSpec, planner=None) -> Iterator[dict[str, Any]]:
+def iter_run(spec: RunSpec, planner=None, recorder=None) -> Iterator[dict[str, Any]]:
     """Run one spec; yield a record per finished trial, then the run's record.
 
-    ``planner`` overrides the registry lookup (tests hand in scripted planners).
+    ``planner`` overrides the registry lookup (tests hand in scripted planners); ``recorder``
+    (a `crowdnav_bench.recorder.Recorder`) records the run to its file.
     """
     if planner is None:
         from crowdnav_bench.planning import make_planner
@@ -89,19 +90,32 @@ def iter_run(spec: RunSpec, planner=None) -> Iterator[dict[str, Any]]:
         start = env.world.robot_start
         options: dict[str, Any] = {"start": (start.x, start.y, start.yaw), "goal": route[0]}
         obs, info = env.reset(seed=spec.seed, options=options)
-        for i in range(spec.goals):
-            if i:
-                if "start" in options:
-                    wait_until_clear(env, options["start"])
-                obs, info = env.reset(options=options)
-            record = run_trial(env, planner, obs, info, trial_seed(spec.seed, i))
-            record.update(type="trial", run_id=spec.run_id, trial=i)
-            trials.append(record)
-            yield record
-            options = {"goal": route[(i + 1) % len(route)], "keep_crowd": True}
-            if not record["success"]:  # put the robot at the goal it failed to reach
-                options["start"] = (*route[i], record["end"][2])
-        yield run_record(spec, env, planner, trials, time.perf_counter() - began)
+        if recorder is not None:
+            recorder.begin_run(env, {"run_id": spec.run_id, **spec.to_dict()})
+        try:
+            for i in range(spec.goals):
+                if i:
+                    if "start" in options:
+                        wait_until_clear(env, options["start"])
+                    obs, info = env.reset(options=options)
+                if recorder is not None:
+                    recorder.trial_start(env, i)
+                record = run_trial(env, planner, obs, info, trial_seed(spec.seed, i), recorder)
+                record.update(type="trial", run_id=spec.run_id, trial=i)
+                if recorder is not None:
+                    recorder.trial_end(i, record)
+                trials.append(record)
+                yield record
+                options = {"goal": route[(i + 1) % len(route)], "keep_crowd": True}
+                if not record["success"]:  # put the robot at the goal it failed to reach
+                    options["start"] = (*route[i], record["end"][2])
+            run = run_record(spec, env, planner, trials, time.perf_counter() - began)
+            if recorder is not None:
+                recorder.end_run(run)
+            yield run
+        finally:
+            if recorder is not None:
+                recorder.end_run()  # closes the file on a crash too; no-op after a normal end
 
 
 CLEAR_GAP = 0.3  # m between the robot's disc and any pedestrian's at a restart spot
@@ -130,14 +144,14 @@ def wait_until_clear(env, spot: tuple[float, float, float]) -> float:
     return waited
 
 
-def run_trial(env, planner, obs, info, seed: int) -> dict[str, Any]:
+def run_trial(env, planner, obs, info, seed: int, recorder=None) -> dict[str, Any]:
     meter = TrialMeter(info["pose"], env.goal, env.cfg.control_period)
-    record = _run_trial(env, planner, obs, meter, seed)
+    record = _run_trial(env, planner, obs, meter, seed, recorder)
     record["time_limit"] = float(env.time_limit)
     return record
 
 
-def _run_trial(env, planner, obs, meter: TrialMeter, seed: int) -> dict[str, Any]:
+def _run_trial(env, planner, obs, meter: TrialMeter, seed: int, recorder=None) -> dict[str, Any]:
     try:
         planner.reset({**env.env_info(), "seed": seed})
     except Exception as exc:  # noqa: BLE001 - a broken planner fails its trial, not the run
@@ -153,6 +167,8 @@ def _run_trial(env, planner, obs, meter: TrialMeter, seed: int) -> dict[str, Any
             return meter.record("planner_error", env.trial_time, reason)
         obs, _, terminated, truncated, info = env.step(command)
         meter.step(info["pose"], info["min_pedestrian_distance"], elapsed)
+        if recorder is not None:
+            recorder.log_step(env, obs, info, getattr(planner, "debug", None), elapsed)
         if terminated or truncated:
             return meter.record(info["outcome"], info["trial_time"], None)
 

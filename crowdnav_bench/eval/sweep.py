@@ -31,15 +31,19 @@ class SweepOutcome:
 
 
 def events_for(
-    specs: Sequence[RunSpec], executor: str, workers: int, ray_address: str | None = None
+    specs: Sequence[RunSpec],
+    executor: str,
+    workers: int,
+    ray_address: str | None = None,
+    record: Mapping[str, str] | None = None,
 ) -> Iterator[dict]:
     if not specs:
         return iter(())
     if executor == "ray":
-        return executors.run_ray(specs, workers, ray_address)
+        return executors.run_ray(specs, workers, ray_address, record)
     if workers <= 1:
-        return executors.run_inline(specs)
-    return executors.run_pool(specs, min(workers, len(specs)))
+        return executors.run_inline(specs, record)
+    return executors.run_pool(specs, min(workers, len(specs)), record)
 
 
 def run_sweep(
@@ -52,8 +56,12 @@ def run_sweep(
     resume: bool = False,
     progress: bool = True,
     ray_address: str | None = None,
+    record: Mapping[str, str] | None = None,
 ) -> SweepOutcome:
-    """Run every spec not yet finished in ``store``; return the final summary."""
+    """Run every spec not yet finished in ``store``; return the final summary.
+
+    ``record`` maps run ids to rerun recording files (``--record``).
+    """
     if resume:
         stored = store.load(specs)
     else:
@@ -70,7 +78,7 @@ def run_sweep(
     goals = {s.run_id: s.goals for s in specs}
     seen: dict[str, int] = {}
     try:
-        for event in events_for(pending, executor, workers, ray_address):
+        for event in events_for(pending, executor, workers, ray_address, record):
             run_id, kind = event["run_id"], event["type"]
             if kind == "trial":
                 seen[run_id] = seen.get(run_id, 0) + 1

@@ -1,5 +1,6 @@
 """`crowdnav-eval` on bad input: one line naming the problem, exit status 2, nothing lost."""
 
+import importlib.util
 import json
 import sys
 
@@ -51,7 +52,7 @@ def test_other_bad_numbers_and_options(capsys, crowd_world):
     fails_with(capsys, ["--world", crowd_world, *FAST, "--planner-option", "nope=1"],
                "rejects its settings", "nope")  # fmt: skip
     fails_with(capsys, ["--bogus"], "unrecognized arguments")
-    fails_with(capsys, ["--record", "x.rrd"], "recorder")
+    fails_with(capsys, ["--record", "x.txt"], ".rrd")
 
 
 def test_unwritable_out(capsys, crowd_world, tmp_path):
@@ -119,3 +120,18 @@ def test_table_and_files(capsys, crowd_world, tmp_path):
     assert len(csv_lines) == 1 + 2 + 2 * 2  # two runs, a mean and a ci95 row per group
     records = [json.loads(x) for x in (out / "trials.jsonl").read_text().splitlines()]
     assert [r["type"] for r in records].count("trial") == 4
+
+
+@pytest.mark.skipif(importlib.util.find_spec("rerun") is None, reason="needs rerun-sdk (viz)")
+def test_record_writes_one_valid_recording_per_run(crowd_world, tmp_path):
+    from rerun.chunk import RrdReader
+
+    base = tmp_path / "rec" / "x.rrd"
+    argv = ["--world", crowd_world, *FAST, "--planner", "dwa,pure_pursuit", "--out",
+            str(tmp_path / "out"), "--record", str(base), "--workers", "2"]  # fmt: skip
+    assert main(argv) == 0
+    files = sorted(base.parent.glob("x.*.rrd"))
+    assert [f.name.split(".")[1] for f in files] == ["dwa", "pure_pursuit"]
+    for f in files:
+        paths = {chunk.entity_path for chunk in RrdReader(f).stream()}
+        assert any("pedestrians" in p for p in paths), paths
