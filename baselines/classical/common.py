@@ -4,9 +4,33 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any
+from dataclasses import asdict, replace
+from typing import Any, ClassVar
 
 import numpy as np
+
+
+class ClassicalPlanner:
+    """What the three classical planners share: a settings dataclass with keyword overrides, and
+    the robot/lidar metadata and control period read from ``env_info`` at every trial."""
+
+    name: ClassVar[str]
+    config_type: ClassVar[type]
+
+    def __init__(self, config: Any = None, **overrides: Any):
+        self.config = replace(config or self.config_type(), **overrides)
+        self.control_period = 0.1
+        self.debug: dict[str, Any] = {}
+        self.reset({})
+
+    def reset(self, env_info: Mapping[str, Any]) -> None:
+        self.robot, self.lidar = robot_and_lidar(env_info)
+        self.control_period = float(env_info.get("control_period", self.control_period))
+        self.ped_radius = float(env_info.get("pedestrian_radius", 0.3))
+        self.debug = {}
+
+    def settings(self) -> dict[str, Any]:
+        return asdict(self.config)
 
 
 class LidarGeometry:

@@ -12,18 +12,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from .common import (
+    ClassicalPlanner,
     bearing,
     limit_command,
     path_point,
     remove_pedestrian_hits,
-    robot_and_lidar,
     tracked_pedestrians,
 )
 
@@ -48,24 +48,16 @@ class DWAConfig:
     scan_range: float = 6.0  # m
 
 
-class DWAPlanner:
+class DWAPlanner(ClassicalPlanner):
     """Dynamic Window Approach (planner name ``dwa``)."""
 
+    config_type = DWAConfig
     name = "dwa"
 
-    def __init__(self, config: DWAConfig | None = None, **overrides: Any):
-        self.config = replace(config or DWAConfig(), **overrides)
-        self.control_period = 0.1
-        self.debug: dict[str, Any] = {}
-        self.reset({})
-
     def reset(self, env_info: Mapping[str, Any]) -> None:
-        self.robot, self.lidar = robot_and_lidar(env_info)
-        self.control_period = float(env_info.get("control_period", self.control_period))
-        self.ped_radius = float(env_info.get("pedestrian_radius", 0.3))
+        super().reset(env_info)
         cfg = self.config
         self.times = np.arange(1, round(cfg.horizon / cfg.rollout_dt) + 1) * cfg.rollout_dt
-        self.debug = {}
 
     # ------------------------------------------------------------------ window
     def window(self, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -154,9 +146,6 @@ class DWAPlanner:
             best = -1
         self.debug = {"rollouts": pos, "admissible": admissible, "best": best, "subgoal": sub}
         return limit_command(cmd_v, cmd_w, velocity, self.robot, self.control_period)
-
-    def settings(self) -> dict[str, Any]:
-        return asdict(self.config)
 
 
 def make_dwa(**settings: Any) -> DWAPlanner:

@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .common import bearing, limit_command, path_point, robot_and_lidar
+from .common import ClassicalPlanner, bearing, limit_command, path_point
 
 
 @dataclass(frozen=True)
@@ -31,21 +31,11 @@ class PurePursuitConfig:
     brake_decel: float = 0.8  # m/s^2 assumed for braking (below the robot's 1.0 limit)
 
 
-class PurePursuitPlanner:
+class PurePursuitPlanner(ClassicalPlanner):
     """Global-path follower that yields to obstacles (planner name ``pure_pursuit``)."""
 
+    config_type = PurePursuitConfig
     name = "pure_pursuit"
-
-    def __init__(self, config: PurePursuitConfig | None = None, **overrides: Any):
-        self.config = replace(config or PurePursuitConfig(), **overrides)
-        self.control_period = 0.1
-        self.debug: dict[str, Any] = {}
-        self.reset({})
-
-    def reset(self, env_info: Mapping[str, Any]) -> None:
-        self.robot, self.lidar = robot_and_lidar(env_info)
-        self.control_period = float(env_info.get("control_period", self.control_period))
-        self.debug = {}
 
     def act(self, obs: Mapping[str, np.ndarray]) -> np.ndarray:
         cfg, robot = self.config, self.robot
@@ -86,9 +76,6 @@ class PurePursuitPlanner:
         # The robot's disc reaches obstacles half a width before its centre does.
         s = s - half_width
         return float(np.clip(s.min(), 0.0, cfg.check_distance)) if len(s) else cfg.check_distance
-
-    def settings(self) -> dict[str, Any]:
-        return asdict(self.config)
 
 
 def make_pure_pursuit(**settings: Any) -> PurePursuitPlanner:

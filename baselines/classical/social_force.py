@@ -12,17 +12,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from .common import (
+    ClassicalPlanner,
     bearing,
     limit_command,
     path_point,
     remove_pedestrian_hits,
-    robot_and_lidar,
     tracked_pedestrians,
 )
 
@@ -43,22 +43,11 @@ class SocialForceConfig:
     scan_bins: int = 180
 
 
-class SocialForcePlanner:
+class SocialForcePlanner(ClassicalPlanner):
     """Social-force robot (planner name ``social_force``)."""
 
+    config_type = SocialForceConfig
     name = "social_force"
-
-    def __init__(self, config: SocialForceConfig | None = None, **overrides: Any):
-        self.config = replace(config or SocialForceConfig(), **overrides)
-        self.control_period = 0.1
-        self.debug: dict[str, Any] = {}
-        self.reset({})
-
-    def reset(self, env_info: Mapping[str, Any]) -> None:
-        self.robot, self.lidar = robot_and_lidar(env_info)
-        self.control_period = float(env_info.get("control_period", self.control_period))
-        self.ped_radius = float(env_info.get("pedestrian_radius", 0.3))
-        self.debug = {}
 
     def forces(self, obs: Mapping[str, np.ndarray], velocity: np.ndarray) -> dict[str, np.ndarray]:
         """Desired, pedestrian and obstacle accelerations (robot frame, m/s^2)."""
@@ -111,9 +100,6 @@ class SocialForcePlanner:
         w = cfg.heading_gain * angle
         self.debug = {**f, "target_velocity": target}
         return limit_command(v, w, np.array([v0, w0]), self.robot, self.control_period)
-
-    def settings(self) -> dict[str, Any]:
-        return asdict(self.config)
 
 
 def make_social_force(**settings: Any) -> SocialForcePlanner:
