@@ -4,7 +4,8 @@
 
 Scene: a scan with 100 static points left after downsampling (walls on both sides and clutter
 ahead) and 10 tracked pedestrians. Prints median and p95 of PriestPlanner.act() wall time for
-50 samples x 2 iterations and 110 samples x 12 iterations.
+50 samples x 2 iterations and 110 samples x 12 iterations. The numba kernels are compiled (or
+loaded from numba's cache) during the untimed warm-up steps.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUME
 import argparse  # noqa: E402
 import time  # noqa: E402
 
+import numba  # noqa: E402
 import numpy as np  # noqa: E402
 from crowdnav_bench.planners.priest import PriestPlanner, downsample_scan  # noqa: E402
 
@@ -85,7 +87,7 @@ def main() -> None:
     points = downsample_scan(make_scene(args.seed)["scan"])
     print(
         f"scene: {len(points)} static points, 10 pedestrians, {args.inner} inner iterations; "
-        f"numpy {np.__version__}, 1 thread"
+        f"numpy {np.__version__}, numba {numba.__version__}, 1 thread"
     )
     for samples, iterations, target in ((50, 2, 10.0), (110, 12, 60.0)):
         med, p95 = measure(samples, iterations, args.steps, args.seed, args.inner)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import PriestConfig
+from .kernels import mean_path_distance
 
 
 @dataclass
@@ -60,12 +61,10 @@ def path_cost(weight: float) -> CostTerm:
     """Mean distance to the nearest reference point of the global path (cross-track error)."""
 
     def add(cost: np.ndarray, x: CostInputs) -> None:
-        # |p - q|^2 = |p|^2 - 2 p.q + |q|^2: one small matmul instead of a 3-D broadcast.
-        p = x.pos.transpose(0, 2, 1)  # (N, T, 2)
-        q = x.path
-        d2 = p @ (-2.0 * q.T) + np.einsum("kd,kd->k", q, q)
-        near = d2.min(axis=2) + np.einsum("ntd,ntd->nt", p, p)
-        cost += weight * np.sqrt(np.maximum(near, 0.0)).mean(axis=1)
+        dist = np.empty(cost.shape)
+        pos = np.ascontiguousarray(x.pos, dtype=np.float64)
+        mean_path_distance(pos, np.ascontiguousarray(x.path, dtype=np.float64), dist)
+        cost += weight * dist
 
     return add
 

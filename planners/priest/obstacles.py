@@ -2,7 +2,10 @@
 
 The projection needs, for every trajectory point, the offset to each obstacle it penetrates.
 Static obstacles go through a nearest-point lookup grid so that a query costs O(samples x steps)
-instead of O(samples x steps x points); the few pedestrians are handled densely.
+instead of O(samples x steps x points); the few pedestrians are culled exactly with bounding
+boxes. The per-query work (grid lookup, ellipse push, pair culling) runs in the numba kernels of
+``kernels.py``, one sample at a time, without fastmath: the same inputs give the same bits, and a
+sample's result never depends on the rest of the batch.
 """
 
 from __future__ import annotations
@@ -12,8 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
+from . import kernels
+
 SCAN_FOV = 1.5 * np.pi
-_EPS = 1e-9
 
 
 def downsample_scan(
@@ -96,13 +100,6 @@ class StaticGrid:
         return self.ox[flat], self.oy[flat]
 
 
-def _norm(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
-    """sqrt(dx^2 + dy^2); several times faster than np.hypot, which guards against overflow."""
-    out = dx * dx
-    out += dy * dy
-    return np.sqrt(out, out=out)
-
-
 @dataclass
 class ObstacleField:
     """Static points (via a grid) and pedestrians extrapolated over the horizon times.
@@ -122,9 +119,34 @@ class ObstacleField:
     dynamic_axis: float
 
     def __post_init__(self) -> None:
-        T = self.dyn_x.shape[1]
-        self._starts = np.arange(0, T, self.WINDOW)
-        self._box = self._window_boxes(self.dyn_x, self.dyn_y)  # 4 x (M, W)
+        self.dyn_x = np.ascontiguousarray(self.dyn_x, dtype=np.float64)
+        self.dyn_y = np.ascontiguousarray(self.dyn_y, dtype=np.float64)
+        M, T = self.dyn_x.shape
+        self.num_windows = -(-T // self.WINDOW)
+        starts = np.arange(0, T, self.WINDOW)
+        box = np.empty((4, M, self.num_windows))
+        if M:
+            box[0] = np.minimum.reduceat(self.dyn_x, starts, axis=1)
+            box[1] = np.maximum.reduceat(self.dyn_x, starts, axis=1)
+            box[2] = np.minimum.reduceat(self.dyn_y, starts, axis=1)
+            box[3] = np.maximum.reduceat(self.dyn_y, starts, axis=1)
+        g = self.grid
+        empty = np.zeros(0)
+        # Everything the kernels need, in the order of their trailing parameters (built once:
+        # the field is not meant to be changed after construction).
+        self.kernel_args = (
+            empty if g.empty else g.ox,
+            empty if g.empty else g.oy,
+            float(g.extent),
+            float(g.inv_res),
+            0 if g.empty else int(g.size),
+            float(self.static_axis),
+            self.dyn_x,
+            self.dyn_y,
+            box,
+            float(self.dynamic_axis),
+            self.WINDOW,
+        )
 
     @classmethod
     def build(
@@ -144,80 +166,71 @@ class ObstacleField:
         grid = StaticGrid(static_points, extent, resolution)
         return cls(grid, static_axis, dyn_x, dyn_y, dynamic_axis)
 
+    @classmethod
+    def empty(cls, times: np.ndarray) -> ObstacleField:
+        """No obstacles at all (the projection then only enforces the speed/acceleration bounds)."""
+        none = np.zeros((0, 4))
+        return cls.build(np.zeros((0, 2)), none, np.asarray(times, dtype=np.float64), 1.0, 1.0)
+
     @property
     def num_dynamic(self) -> int:
         return self.dyn_x.shape[0]
 
-    def _window_boxes(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, ...]:
-        s = self._starts
-        return (
-            np.minimum.reduceat(x, s, axis=1),
-            np.maximum.reduceat(x, s, axis=1),
-            np.minimum.reduceat(y, s, axis=1),
-            np.maximum.reduceat(y, s, axis=1),
-        )
+    @property
+    def num_steps(self) -> int:
+        return self.dyn_x.shape[1]
 
-    def dynamic_pairs(
-        self, px: np.ndarray, py: np.ndarray, reach: float
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Flat indices into (N, T) and (M, T) of the point/pedestrian pairs that can be closer
-        than ``reach`` in both coordinates. Each sample's pairs depend on that sample alone."""
-        x0, x1, y0, y1 = self._window_boxes(px, py)
-        m0, m1, n0, n1 = self._box
-        hit = (x0[:, None] < m1[None] + reach) & (x1[:, None] > m0[None] - reach)
-        hit &= (y0[:, None] < n1[None] + reach) & (y1[:, None] > n0[None] - reach)
-        n, m, w = np.nonzero(hit)
-        T = px.shape[1]
-        t = self._starts[w][:, None] + np.arange(self.WINDOW)[None]
-        valid = t < T
-        t_flat = t[valid]
-        rep = valid.sum(axis=1)
-        return np.repeat(n * T, rep) + t_flat, np.repeat(m * T, rep) + t_flat
+    def check_steps(self, num_steps: int) -> None:
+        """The kernels index the pedestrian tracks by time step without bounds checks."""
+        if num_steps != self.num_steps:
+            raise ValueError(f"{num_steps} time steps, but the field has {self.num_steps}")
+
+    def _points(self, px: np.ndarray, py: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        px = np.ascontiguousarray(np.atleast_2d(px), dtype=np.float64)
+        py = np.ascontiguousarray(np.atleast_2d(py), dtype=np.float64)
+        if px.shape != py.shape:
+            raise ValueError(f"px {px.shape} and py {py.shape} differ")
+        self.check_steps(px.shape[1])
+        return px, py
+
+    def new_pairs(self, num_samples: int) -> np.ndarray:
+        """A candidate array (N, M, W), all False, for the kernels to fill (``search``)."""
+        return np.zeros((num_samples, self.num_dynamic, self.num_windows), dtype=np.bool_)
+
+    def dynamic_pairs(self, px: np.ndarray, py: np.ndarray, reach: float) -> np.ndarray:
+        """Candidates (N, M, W): can sample n be closer than ``reach`` to pedestrian m in both
+        coordinates during time window w? Each sample's candidates depend on that sample alone."""
+        px, py = self._points(px, py)
+        hit = self.new_pairs(px.shape[0])
+        args = self.kernel_args
+        kernels.search_pairs(px, py, hit, float(reach), args[8], args[10])
+        return hit
 
     def corrections(
-        self,
-        px: np.ndarray,
-        py: np.ndarray,
-        pairs: tuple[np.ndarray, np.ndarray] | None = None,
+        self, px: np.ndarray, py: np.ndarray, pairs: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
         """Polar-form update for points (N, T): each penetrated ellipse contributes the move
         x_o + a d cos(alpha) - x with alpha = atan2 of the offset and d = max(1, |offset| / a),
         written without trigonometry as offset * (max(a / |offset|, 1) - 1). Obstacles with d > 1
-        contribute exactly zero, so they need not be summed. ``pairs`` may pass candidate
-        pedestrian pairs found earlier with some slack (see Projector.project)."""
-        cx = np.zeros_like(px)
-        cy = np.zeros_like(py)
-        if not self.grid.empty:
-            ox, oy = self.grid.lookup(px, py)
-            dx, dy = px - ox, py - oy
-            f = self.static_axis / np.maximum(_norm(dx, dy), _EPS) - 1.0
-            np.maximum(f, 0.0, out=f)
-            cx += dx * f
-            cy += dy * f
-        if self.num_dynamic:
-            ip, io = self.dynamic_pairs(px, py, self.dynamic_axis) if pairs is None else pairs
-            if ip.size:
-                dx = px.ravel()[ip] - self.dyn_x.ravel()[io]
-                dy = py.ravel()[ip] - self.dyn_y.ravel()[io]
-                f = self.dynamic_axis / np.maximum(_norm(dx, dy), _EPS) - 1.0
-                np.maximum(f, 0.0, out=f)
-                size = px.size
-                cx += np.bincount(ip, dx * f, minlength=size).reshape(px.shape)
-                cy += np.bincount(ip, dy * f, minlength=size).reshape(px.shape)
+        contribute exactly zero, so they need not be summed. ``pairs`` may pass candidates from
+        ``dynamic_pairs`` found earlier with some slack (see Projector.project)."""
+        px, py = self._points(px, py)
+        cx = np.empty_like(px)
+        cy = np.empty_like(py)
+        search = pairs is None
+        hit = self.new_pairs(px.shape[0]) if search else np.ascontiguousarray(pairs, np.bool_)
+        if hit.shape != (px.shape[0], self.num_dynamic, self.num_windows):
+            expected = (px.shape[0], self.num_dynamic, self.num_windows)
+            raise ValueError(f"pairs has shape {hit.shape}, expected {expected}")
+        reach = float(self.dynamic_axis)
+        kernels.corrections(px, py, cx, cy, hit, search, reach, *self.kernel_args)
         return cx, cy
 
     def clearance(self, px: np.ndarray, py: np.ndarray, cap: float = np.inf) -> np.ndarray:
         """Signed distance (N, T) to the nearest ellipse boundary (< 0 inside), clipped to
         ``cap``: pedestrians farther than that are culled, so a finite cap is much cheaper."""
-        out = np.full(px.shape, cap)
-        if not self.grid.empty:
-            ox, oy = self.grid.lookup(px, py)
-            np.minimum(out, _norm(px - ox, py - oy) - self.static_axis, out=out)
-        if self.num_dynamic:
-            ip, io = self.dynamic_pairs(px, py, self.dynamic_axis + cap)
-            if ip.size:
-                dx = px.ravel()[ip] - self.dyn_x.ravel()[io]
-                dy = py.ravel()[ip] - self.dyn_y.ravel()[io]
-                flat = out.ravel()
-                np.minimum.at(flat, ip, _norm(dx, dy) - self.dynamic_axis)
+        px, py = self._points(px, py)
+        out = np.empty_like(px)
+        hit = self.new_pairs(px.shape[0])
+        kernels.clearance(px, py, out, hit, float(cap), *self.kernel_args)
         return out

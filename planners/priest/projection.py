@@ -23,9 +23,8 @@ import numpy as np
 
 from .bernstein import BernsteinBasis
 from .config import PriestConfig
+from .kernels import polar_step
 from .obstacles import ObstacleField
-
-Pairs = tuple[np.ndarray, np.ndarray]
 
 
 @dataclass
@@ -36,17 +35,6 @@ class ProjectionResult:
     acc: np.ndarray  # (N, 2, T)
     residual_history: np.ndarray  # (inner_iterations, N) |D c - targets| after each iteration
     violation: np.ndarray  # (N,) |D c - Proj(D c)| of the final c: the true constraint residual
-
-
-def _clip_norms(v: np.ndarray, limits: np.ndarray, out: np.ndarray) -> None:
-    """Polar update for norm bounds on (N, 2, K, T) rows [vx, vy]: α = atan2(vy, vx) and
-    d = min(|v|, limit), i.e. v scaled down to the limit; ``limits`` is (K, 1)."""
-    scale = v[:, 0] * v[:, 0]
-    scale += v[:, 1] * v[:, 1]
-    np.sqrt(scale, out=scale)
-    np.maximum(scale, limits, out=scale)
-    np.divide(limits, scale, out=scale)
-    np.multiply(v, scale[:, None], out=out)
 
 
 class Projector:
@@ -80,7 +68,7 @@ class Projector:
         self._sample_map = np.ascontiguousarray((cfg.sample_weight * m1).T)
         self._bc_map = np.ascontiguousarray(m2.T)  # (4, n)
         self.A = A
-        self._limits = np.array([[cfg.v_max], [cfg.a_max]])
+        self._no_obstacles = ObstacleField.empty(basis.times)
 
     def boundary_values(self, coeffs: np.ndarray, initial_state: np.ndarray) -> np.ndarray:
         """b (N, 2, 4): initial [pos, vel, acc] per axis (2, 3) and each sample's end point."""
@@ -89,22 +77,6 @@ class Projector:
         b[:, :, :3] = initial_state[None]
         b[:, :, 3] = coeffs[:, :, -1]
         return b
-
-    def _targets(
-        self, traj: np.ndarray, obstacles: ObstacleField | None, pairs: Pairs | None = None
-    ) -> np.ndarray:
-        """Closed-form (α, d) step: the constraint-satisfying targets E for each row of D c."""
-        T = self.basis.num_steps
-        t = traj.reshape(-1, 2, 3, T)
-        E = np.empty_like(t)
-        px, py = t[:, 0, 0], t[:, 1, 0]
-        if obstacles is None:
-            E[:, 0, 0], E[:, 1, 0] = px, py
-        else:
-            cx, cy = obstacles.corrections(px, py, pairs)
-            E[:, 0, 0], E[:, 1, 0] = px + cx, py + cy
-        _clip_norms(t[:, :, 1:], self._limits, E[:, :, 1:])
-        return E.reshape(traj.shape)
 
     def project(
         self,
@@ -115,34 +87,41 @@ class Projector:
     ) -> ProjectionResult:
         """Project samples ``coeffs`` (N, 2, n); ``initial_state`` (2, 3) = [pos, vel, acc] per
         axis. Samples never interact, so a batch equals its samples projected one by one."""
-        iterations = self.config.inner_iterations if iterations is None else iterations
+        cfg = self.config
+        iterations = cfg.inner_iterations if iterations is None else iterations
         coeffs = np.asarray(coeffs, dtype=np.float64)
         N, _, n = coeffs.shape
-        cbar = coeffs.reshape(2 * N, n)
+        if obstacles is None:
+            obstacles = self._no_obstacles
+        obstacles.check_steps(self.basis.num_steps)
+        args = obstacles.kernel_args
+        exact = float(obstacles.dynamic_axis)
+        slack = exact + cfg.pair_slack
+        cbar = np.ascontiguousarray(coeffs.reshape(2 * N, n))
         b = self.boundary_values(coeffs, np.asarray(initial_state, dtype=np.float64))
         c_const = cbar @ self._sample_map + b.reshape(2 * N, 4) @ self._bc_map
         traj = cbar @ self._DT
-        E = self._targets(traj, obstacles)
         u = np.zeros_like(traj)
+        E = np.empty_like(traj)
+        W = np.empty_like(traj)  # E - u, the right-hand side of the QP
+        c = cbar.copy()
+        hit = obstacles.new_pairs(N)
+        res = np.empty(N)
         history = np.empty((iterations, N))
-        c = cbar
-        refresh = self.config.pair_refresh
-        pairs = None
+        lim = (cfg.v_max, cfg.a_max)
+        polar_step(traj, u, E, W, res, False, False, hit, True, exact, *lim, *args)
+        rhs = E  # u = 0 before the first iteration
         for k in range(iterations):
-            c = c_const + (E - u) @ self._GT  # (1) QP solve with the shared KKT inverse
-            traj = c @ self._DT
-            shifted = traj + u
-            if obstacles is not None and obstacles.num_dynamic and k % refresh == 0:
-                # Searching pedestrian pairs costs more than using them: search with some slack
-                # and reuse for a few iterations. The final violation uses a fresh search.
-                t = shifted.reshape(N, 2, 3, -1)
-                reach = obstacles.dynamic_axis + self.config.pair_slack
-                pairs = obstacles.dynamic_pairs(t[:, 0, 0], t[:, 1, 0], reach)
-            E = self._targets(shifted, obstacles, pairs)  # (2) closed-form α, d
-            r = traj - E
-            u += r  # (3) multiplier update with the residuals
-            history[k] = self._norms(r, N)
-        violation = self._norms(traj - self._targets(traj, obstacles), N)
+            np.matmul(rhs, self._GT, out=c)  # (1) QP solve with the shared KKT inverse
+            c += c_const
+            np.matmul(c, self._DT, out=traj)
+            # (2) closed-form α, d of traj + u, (3) u += traj - E and W = E - u. Pedestrian
+            # pairs are searched with some slack and reused for a few iterations.
+            search = k % cfg.pair_refresh == 0
+            polar_step(traj, u, E, W, history[k], True, True, hit, search, slack, *lim, *args)
+            rhs = W
+        # The true constraint residual of the final c, with a fresh pair search.
+        polar_step(traj, u, E, W, res, False, False, hit, True, exact, *lim, *args)
         T = self.basis.num_steps
         t = traj.reshape(N, 2, 3, T)
         return ProjectionResult(
@@ -151,10 +130,5 @@ class Projector:
             vel=t[:, :, 1],
             acc=t[:, :, 2],
             residual_history=history,
-            violation=violation,
+            violation=res,
         )
-
-    @staticmethod
-    def _norms(r: np.ndarray, N: int) -> np.ndarray:
-        """Per-sample Euclidean norm of stacked (2N, 3T) residual rows."""
-        return np.sqrt(np.einsum("ij,ij->i", r, r).reshape(N, 2).sum(axis=1))

@@ -15,6 +15,7 @@ from crowdnav_bench.planners.priest import (
     make_basis,
     nearest_pedestrians,
 )
+from crowdnav_bench.planners.priest.costs import CostInputs, path_cost
 
 CFG = PriestConfig(num_samples=40, iterations=4, inner_iterations=12)
 BASIS = make_basis(CFG.degree, CFG.horizon, CFG.num_steps)
@@ -132,6 +133,170 @@ def test_pedestrian_culling_matches_dense_sum():
     assert np.count_nonzero(f) > 50  # the scene does have penetrations
     np.testing.assert_allclose(cx, (dx * f).sum(axis=1), atol=1e-12)
     np.testing.assert_allclose(cy, (dy * f).sum(axis=1), atol=1e-12)
+
+
+# --- compiled kernels against the former numpy formulation ----------------------------------
+
+
+def np_dynamic_pairs(f: ObstacleField, px, py, reach):
+    """Flat (point, pedestrian-track) indices of the window-box candidates, as numpy did it."""
+    T, win = px.shape[1], f.WINDOW
+    starts = np.arange(0, T, win)
+
+    def boxes(x, y):
+        mn, mx = np.minimum.reduceat, np.maximum.reduceat
+        return (
+            mn(x, starts, axis=1),
+            mx(x, starts, axis=1),
+            mn(y, starts, axis=1),
+            mx(y, starts, axis=1),
+        )
+
+    x0, x1, y0, y1 = boxes(px, py)
+    m0, m1, n0, n1 = boxes(f.dyn_x, f.dyn_y)
+    hit = (x0[:, None] < m1[None] + reach) & (x1[:, None] > m0[None] - reach)
+    hit &= (y0[:, None] < n1[None] + reach) & (y1[:, None] > n0[None] - reach)
+    n, m, w = np.nonzero(hit)
+    t = starts[w][:, None] + np.arange(win)[None]
+    valid = t < T
+    rep = valid.sum(axis=1)
+    return hit, (np.repeat(n * T, rep) + t[valid], np.repeat(m * T, rep) + t[valid])
+
+
+def np_norm(dx, dy):
+    out = dx * dx
+    out += dy * dy
+    return np.sqrt(out, out=out)
+
+
+def np_corrections(f: ObstacleField, px, py, pairs=None):
+    cx, cy = np.zeros_like(px), np.zeros_like(py)
+    if not f.grid.empty:
+        ox, oy = f.grid.lookup(px, py)
+        dx, dy = px - ox, py - oy
+        g = np.maximum(f.static_axis / np.maximum(np_norm(dx, dy), 1e-9) - 1.0, 0.0)
+        cx += dx * g
+        cy += dy * g
+    if f.num_dynamic:
+        ip, io = np_dynamic_pairs(f, px, py, f.dynamic_axis)[1] if pairs is None else pairs
+        if ip.size:
+            dx = px.ravel()[ip] - f.dyn_x.ravel()[io]
+            dy = py.ravel()[ip] - f.dyn_y.ravel()[io]
+            g = np.maximum(f.dynamic_axis / np.maximum(np_norm(dx, dy), 1e-9) - 1.0, 0.0)
+            cx += np.bincount(ip, dx * g, minlength=px.size).reshape(px.shape)
+            cy += np.bincount(ip, dy * g, minlength=px.size).reshape(px.shape)
+    return cx, cy
+
+
+def np_clearance(f: ObstacleField, px, py, cap):
+    out = np.full(px.shape, cap)
+    if not f.grid.empty:
+        ox, oy = f.grid.lookup(px, py)
+        np.minimum(out, np_norm(px - ox, py - oy) - f.static_axis, out=out)
+    if f.num_dynamic:
+        ip, io = np_dynamic_pairs(f, px, py, f.dynamic_axis + cap)[1]
+        dx = px.ravel()[ip] - f.dyn_x.ravel()[io]
+        dy = py.ravel()[ip] - f.dyn_y.ravel()[io]
+        np.minimum.at(out.ravel(), ip, np_norm(dx, dy) - f.dynamic_axis)
+    return out
+
+
+def np_project(proj: Projector, coeffs, initial, f: ObstacleField, iterations: int):
+    """The projection loop as written with numpy, on the Projector's precomputed matrices."""
+    cfg, T = proj.config, BASIS.num_steps
+    N, _, n = coeffs.shape
+    limits = np.array([[cfg.v_max], [cfg.a_max]])
+
+    def targets(traj, pairs=None):
+        t = traj.reshape(N, 2, 3, T)
+        E = np.empty_like(t)
+        cx, cy = np_corrections(f, t[:, 0, 0], t[:, 1, 0], pairs)
+        E[:, 0, 0], E[:, 1, 0] = t[:, 0, 0] + cx, t[:, 1, 0] + cy
+        v = t[:, :, 1:]
+        scale = np.sqrt(v[:, 0] ** 2 + v[:, 1] ** 2)
+        E[:, :, 1:] = v * (limits / np.maximum(scale, limits))[:, None]
+        return E.reshape(traj.shape)
+
+    def norms(r):
+        return np.sqrt(np.einsum("ij,ij->i", r, r).reshape(N, 2).sum(axis=1))
+
+    cbar = coeffs.reshape(2 * N, n)
+    b = proj.boundary_values(coeffs, initial)
+    c_const = cbar @ proj._sample_map + b.reshape(2 * N, 4) @ proj._bc_map
+    traj = cbar @ proj._DT
+    E, u = targets(traj), np.zeros_like(traj)
+    history = []
+    for k in range(iterations):
+        c = c_const + (E - u) @ proj._GT
+        traj = c @ proj._DT
+        shifted = traj + u
+        if k % cfg.pair_refresh == 0:
+            t = shifted.reshape(N, 2, 3, T)
+            reach = f.dynamic_axis + cfg.pair_slack
+            pairs = np_dynamic_pairs(f, t[:, 0, 0], t[:, 1, 0], reach)[1]
+        E = targets(shifted, pairs)
+        u += traj - E
+        history.append(norms(traj - E))
+    return c.reshape(N, 2, n), np.array(history), norms(traj - targets(traj))
+
+
+def random_field(seed: int, static: bool = True, peds: bool = True) -> ObstacleField:
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform([-1, -3], [6, 3], (100 if static else 0, 2))
+    tracks = np.column_stack(
+        [rng.uniform(0, 5, 10), rng.uniform(-2, 2, 10), rng.normal(0, 0.7, (10, 2))]
+    )
+    return field(pts, tracks if peds else np.zeros((0, 4)))
+
+
+@pytest.mark.parametrize(
+    ("seed", "static", "peds"), [(10, True, True), (11, True, False), (12, False, True)]
+)
+def test_compiled_obstacle_queries_match_numpy_bit_for_bit(seed, static, peds):
+    f = random_field(seed, static, peds)
+    rng = np.random.default_rng(seed)
+    px = rng.uniform(-1.5, 7.5, (40, BASIS.num_steps))  # some outside the grid, too
+    py = rng.uniform(-3.5, 3.5, (40, BASIS.num_steps))
+    cx, cy = f.corrections(px, py)
+    rx, ry = np_corrections(f, px, py)
+    assert np.count_nonzero(rx) > 100  # plenty of penetrations
+    np.testing.assert_array_equal(cx, rx)
+    np.testing.assert_array_equal(cy, ry)
+    if peds:  # candidates searched with slack and reused for points that moved since
+        hit, flat = np_dynamic_pairs(f, px, py, f.dynamic_axis + 0.3)
+        np.testing.assert_array_equal(f.dynamic_pairs(px, py, f.dynamic_axis + 0.3), hit)
+        moved = px + rng.normal(0, 0.1, px.shape), py + rng.normal(0, 0.1, py.shape)
+        got = f.corrections(*moved, pairs=hit)
+        want = np_corrections(f, *moved, pairs=flat)
+        np.testing.assert_array_equal(got[0], want[0])
+        np.testing.assert_array_equal(got[1], want[1])
+    for cap in (0.4, np.inf):
+        np.testing.assert_array_equal(f.clearance(px, py, cap), np_clearance(f, px, py, cap))
+
+
+@pytest.mark.parametrize("seed", [20, 21])
+def test_compiled_projection_matches_numpy(seed):
+    f = random_field(seed)
+    proj = Projector(BASIS, CFG)
+    samples = straight_samples(30, (4.0, 0.0), seed=seed, spread=0.6)
+    res = proj.project(samples, INITIAL, f)
+    coeffs, history, violation = np_project(proj, samples, INITIAL, f, CFG.inner_iterations)
+    np.testing.assert_array_equal(res.coeffs, coeffs)  # same operations in the same order
+    # The residual norms are summed in another order than einsum's: equal up to rounding.
+    np.testing.assert_allclose(res.residual_history, history, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(res.violation, violation, rtol=1e-12, atol=1e-14)
+
+
+def test_compiled_path_cost_matches_numpy():
+    rng = np.random.default_rng(30)
+    pos = rng.uniform(-1, 5, (25, 2, BASIS.num_steps))
+    path = rng.uniform(0, 4, (17, 2))
+    zeros = np.zeros((25, 2, BASIS.num_steps))
+    inputs = CostInputs(pos, zeros, zeros, np.zeros(25), np.zeros((25, 1)), np.zeros(2), path)
+    cost = np.zeros(25)
+    path_cost(1.0)(cost, inputs)
+    d = np.linalg.norm(pos.transpose(0, 2, 1)[:, :, None] - path[None, None], axis=3)
+    np.testing.assert_allclose(cost, d.min(axis=2).mean(axis=1), rtol=1e-13)
 
 
 # --- optimizer -------------------------------------------------------------------------------
