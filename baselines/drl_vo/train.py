@@ -1,0 +1,534 @@
+"""Train DRL-VO with stable-baselines3 PPO in Lobby (35 pedestrians, random start/goal pairs).
+
+Read top to bottom: settings, envs, behaviour-cloning warm start, PPO with a callback that
+records the learning curve and checkpoints, resume. Run
+
+    python -m crowdnav_bench.baselines.drl_vo.train            # resumes if a checkpoint exists
+    python -m crowdnav_bench.baselines.drl_vo.train --hours 2.5
+    python -m crowdnav_bench.baselines.drl_vo.train --validate a.pt b.pt   # pick weights
+
+Files (under baselines/drl_vo/):
+* ``checkpoints/drl_vo_latest.zip`` - the full PPO model (policy, value, optimizer state);
+  ``checkpoints/state.json`` - timesteps, cumulative wall time, best success rate so far.
+* ``checkpoints/drl_vo_best.pt`` - the policy of the best rolling training success rate.
+* ``weights/drl_vo.pt`` - the planner's weights: a candidate picked with ``--validate``.
+* ``learning_curve.csv`` / ``learning_curve.png`` - one row per PPO update.
+
+Warm start: before PPO's first update, the policy is fitted to the ``pure_pursuit`` baseline
+(37 of 50 fresh-crowd training episodes in Lobby at 35 pedestrians) on states visited with noise
+injected into the expert's commands, and the value head to the discounted DRL-VO returns of
+those episodes. DRL-VO's public code likewise starts PPO from a supervised pre-trained model.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import signal
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+from crowdnav_bench.baselines.classical import PurePursuitPlanner
+
+from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
+
+from .actions import ActionScaler, DrlVoAction
+from .network import policy_kwargs
+from .preprocess import (
+    DrlVoObservation,
+    DrlVoPreprocessor,
+    PreprocessConfig,
+    compose_image,
+    subgoal,
+)
+from .reward import DrlVoReward
+from .weights import save_policy_weights
+
+HERE = Path(__file__).resolve().parent
+
+
+# ----------------------------------------------------------------------------- settings
+@dataclass(frozen=True)
+class TrainSettings:
+    # environment
+    world: str = "lobby"
+    num_pedestrians: int = 35
+    control_period: float = 0.05  # DRL-VO's 20 Hz
+    min_goal_distance: float = 4.0
+    max_goal_distance: float = 15.0
+    time_limit: float = 45.0  # s per training episode (the evaluator's limits are longer)
+    goal_tolerance: float = 0.5  # the evaluator's
+    fresh_crowd_every: int = 10  # episodes; the others keep the running crowd (1 = never)
+    num_envs: int = 2  # one worker process per core
+    seed: int = 0
+    # network
+    network: str = "light"  # or "paper" (ResNet-style; about 30x slower per forward pass)
+    # PPO (DRL-VO's heads). The first 491k steps ran at 1e-4 to protect the warm start; PPO
+    # then barely moved the validated success, so the rest runs at SB3's default 3e-4.
+    learning_rate: float = 3e-4
+    n_steps: int = 1024  # per env; 2048 samples per update
+    batch_size: int = 256
+    n_epochs: int = 5
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.0
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    target_kl: float | None = 0.03
+    log_std_init: float = -1.0  # after the warm start: std 0.37 of the [-1, 1] range
+    # behaviour-cloning warm start (skipped with bc_steps = 0 or when resuming)
+    bc_steps: int = 40_000
+    bc_noise: float = 0.15  # std of the noise added to executed expert commands ([-1, 1] units)
+    bc_epochs: int = 6
+    bc_batch: int = 256
+    bc_lr: float = 1e-3
+    # run control
+    total_timesteps: int = 10_000_000
+    max_hours: float = 2.5  # per run; rerun to continue
+    checkpoint_minutes: float = 8.0
+    curve_window: int = 100  # episodes in the rolling success rate
+    # One thread: on a shared 2-core machine a second OpenMP thread mostly spin-waits for a busy
+    # core (measured: an update batch took 4x the CPU time and 7x the wall time with two).
+    torch_threads: int = 1
+    out_dir: str = str(HERE)
+    extra: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.num_envs < 1 or self.n_steps * self.num_envs % self.batch_size:
+            raise ValueError("n_steps * num_envs must be a positive multiple of batch_size")
+        if self.network not in ("light", "paper"):
+            raise ValueError(f"network must be 'light' or 'paper', got {self.network!r}")
+
+
+def paths(s: TrainSettings) -> dict[str, Path]:
+    out = Path(s.out_dir)
+    return {
+        "checkpoint": out / "checkpoints" / "drl_vo_latest.zip",
+        "state": out / "checkpoints" / "state.json",
+        # Best rolling training success; the planner's weights/drl_vo.pt is chosen from
+        # candidates like this one with --validate and copied by hand.
+        "best": out / "checkpoints" / "drl_vo_best.pt",
+        "curve_csv": out / "learning_curve.csv",
+        "curve_png": out / "learning_curve.png",
+    }
+
+
+# ----------------------------------------------------------------------------- envs
+class ContinuingCrowd(gym.Wrapper):
+    """Episodes as in the evaluator: the crowd keeps running from one trial to the next.
+
+    A fresh env reset respawns the crowd at its spawn points, which is not what the robot meets
+    in the evaluator's 20 successive goals. Here most episodes keep the running crowd and start
+    where the last one ended; after a failure the robot restarts at the goal it failed to reach
+    (the evaluator's rule), unless a pedestrian stands there. Every `fresh_every` episodes, and
+    whenever a reset passes explicit options or a seed, the env is reset normally.
+    """
+
+    def __init__(self, env: gym.Env, fresh_every: int):
+        super().__init__(env)
+        self.fresh_every = fresh_every
+        self._count = 0
+        self._last: tuple[str | None, np.ndarray, float] | None = None
+
+    def reset(self, *, seed=None, options=None):
+        self._count += 1
+        base = self.env.unwrapped
+        if seed is not None or options or self._last is None or self._count % self.fresh_every == 0:
+            obs, info = self.env.reset(seed=seed, options=options)
+        else:
+            outcome, goal, yaw = self._last
+            keep: dict = {"keep_crowd": True}
+            if outcome != "success":
+                clear = base.cfg.robot.radius + base.cfg.crowd.radius + 0.3
+                peds = np.asarray(base.sim.ped_pos, np.float64).reshape(-1, 2)
+                if len(peds) and np.hypot(*(peds - goal).T).min() < clear:
+                    self._last = None
+                    return self.reset()
+                keep["start"] = (float(goal[0]), float(goal[1]), yaw)
+            obs, info = self.env.reset(options=keep)
+        self._last = None
+        return obs, info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if terminated or truncated:
+            self._last = (info["outcome"], info["goal_world"].copy(), float(info["pose"][2]))
+        return obs, reward, terminated, truncated, info
+
+
+def make_raw_env(s: TrainSettings) -> DrlVoReward:
+    """The env with DRL-VO's reward, raw observations and physical actions."""
+    env = CrowdNavEnv(
+        s.world,
+        num_pedestrians=s.num_pedestrians,
+        control_period=s.control_period,
+        min_goal_distance=s.min_goal_distance,
+        max_goal_distance=s.max_goal_distance,
+        time_limit=s.time_limit,
+        goal_tolerance=s.goal_tolerance,
+    )
+    if s.fresh_crowd_every > 1:
+        env = ContinuingCrowd(env, s.fresh_crowd_every)
+    return DrlVoReward(env)
+
+
+def make_env(s: TrainSettings):
+    """The training env: reward, observation and action wrappers, episode statistics."""
+    from stable_baselines3.common.monitor import Monitor
+
+    return Monitor(DrlVoAction(DrlVoObservation(make_raw_env(s))), info_keywords=("outcome",))
+
+
+def make_vec_env(s: TrainSettings, seed: int):
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    factories = [lambda: make_env(s) for _ in range(s.num_envs)]
+    if s.num_envs == 1:
+        venv = DummyVecEnv(factories)
+    else:
+        venv = SubprocVecEnv(factories, start_method="fork")
+    venv.seed(seed)
+    return venv
+
+
+# ----------------------------------------------------------------------------- warm start
+def collect_expert(s: TrainSettings) -> dict[str, np.ndarray]:
+    """Pure-pursuit episodes with noisy execution; labels are the expert's clean commands.
+
+    Stores compact parts (pooled scan block, tracks, sub-goal) so 40k samples fit in memory;
+    images are rebuilt per batch with the same `compose_image` the wrapper uses.
+    """
+    env = make_raw_env(s)
+    info0 = env.unwrapped.env_info()
+    prep = DrlVoPreprocessor(info0)
+    scaler = ActionScaler(info0["robot"])
+    expert = PurePursuitPlanner()
+    rng = np.random.default_rng(s.seed + 12345)
+    keys = ("block", "peds", "mask", "goal", "action", "reward", "done")
+    data: dict[str, list] = {k: [] for k in keys}
+    outcomes: list[str] = []
+    episode = 0
+    while len(data["action"]) < s.bc_steps:
+        obs, _ = env.reset(seed=s.seed + 1_000_000 + episode)
+        expert.reset({**info0, "seed": episode})
+        prep.reset()
+        episode += 1
+        while True:
+            block = prep.push_scan(obs["scan"])
+            goal = subgoal(obs, prep.cfg)
+            label = scaler.to_policy(expert.act(obs))
+            executed = np.clip(label + rng.normal(0.0, s.bc_noise, 2), -1, 1)
+            for k, v in zip(keys[:5], (block, obs["pedestrians"], obs["pedestrians_mask"],
+                                       goal, label), strict=True):  # fmt: skip
+                data[k].append(np.asarray(v))
+            obs, reward, terminated, truncated, info = env.step(scaler.to_robot(executed))
+            data["reward"].append(reward)
+            data["done"].append(terminated or truncated)
+            if terminated or truncated:
+                outcomes.append(info["outcome"])
+                break
+    data["done"][-1] = True
+    arrays = {k: np.asarray(v) for k, v in data.items()}
+    arrays["block"] = arrays["block"].astype(np.float16)
+    ok = outcomes.count("success") / max(len(outcomes), 1)
+    print(f"[bc] {len(arrays['action'])} expert samples, {len(outcomes)} episodes, "
+          f"noisy-expert success {ok:.2f}", flush=True)  # fmt: skip
+    return arrays
+
+
+def discounted_returns(reward: np.ndarray, done: np.ndarray, gamma: float) -> np.ndarray:
+    out = np.zeros(len(reward), np.float32)
+    running = 0.0
+    for i in range(len(reward) - 1, -1, -1):
+        running = reward[i] + gamma * running * (1.0 - float(done[i]))
+        out[i] = running
+    return out
+
+
+def behaviour_clone(model, data: dict[str, np.ndarray], s: TrainSettings) -> None:
+    """Fit the policy mean to the expert's actions and the value head to the returns."""
+    cfg = PreprocessConfig()
+    policy = model.policy
+    returns = torch.as_tensor(discounted_returns(data["reward"], data["done"], s.gamma))
+    actions = torch.as_tensor(data["action"], dtype=torch.float32)
+    optimizer = torch.optim.Adam(policy.parameters(), lr=s.bc_lr)
+    rng = np.random.default_rng(s.seed)
+    n = len(actions)
+    policy.train()
+    for epoch in range(s.bc_epochs):
+        order, losses = rng.permutation(n), []
+        for start in range(0, n - s.bc_batch + 1, s.bc_batch):
+            idx = order[start : start + s.bc_batch]
+            images = np.stack([
+                compose_image(data["block"][i], data["peds"][i], data["mask"][i], cfg)
+                for i in idx
+            ])  # fmt: skip
+            obs = {"image": torch.as_tensor(images), "goal": torch.as_tensor(data["goal"][idx])}
+            features = policy.extract_features(obs, policy.features_extractor)
+            latent_pi, latent_vf = policy.mlp_extractor(features)
+            mean = policy.action_net(latent_pi)
+            value = policy.value_net(latent_vf).squeeze(1)
+            loss_pi = torch.mean((mean - actions[idx]) ** 2)
+            loss_vf = torch.mean((value - returns[idx]) ** 2)
+            loss = loss_pi + 0.01 * loss_vf  # returns are ~100x larger than actions
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            losses.append((loss_pi.item(), loss_vf.item()))
+        pi, vf = np.mean(losses, axis=0)
+        print(f"[bc] epoch {epoch + 1}/{s.bc_epochs}: action mse {pi:.4f}, value mse {vf:.2f}",
+              flush=True)  # fmt: skip
+    with torch.no_grad():
+        policy.log_std.fill_(s.log_std_init)
+
+
+# ----------------------------------------------------------------------------- curve
+CURVE_FIELDS = (
+    "timesteps", "wall_s", "episodes", "success_rate", "collision_rate", "timeout_rate",
+    "mean_reward", "mean_length", "steps_per_s",
+)  # fmt: skip
+
+
+def truncate_curve(path: Path, timesteps: int) -> None:
+    """Drop curve rows past the checkpoint being resumed (steps that were not saved)."""
+    if not path.exists():
+        return
+    with path.open() as f:
+        rows = [r for r in csv.DictReader(f) if int(r["timesteps"]) <= timesteps]
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=CURVE_FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def append_curve_row(path: Path, row: dict) -> None:
+    new = not path.exists()
+    with path.open("a", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=CURVE_FIELDS)
+        if new:
+            writer.writeheader()
+        writer.writerow({k: row[k] for k in CURVE_FIELDS})
+
+
+def plot_curve(csv_path: Path, png_path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    with csv_path.open() as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        return
+    t = np.array([float(r["timesteps"]) for r in rows]) / 1e3
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    for ax, key, label in zip(
+        axes, ("success_rate", "mean_reward", "mean_length"),
+        ("success rate (last 100 episodes)", "episode reward", "episode length (steps)"),
+        strict=True,
+    ):  # fmt: skip
+        ax.plot(t, [float(r[key]) for r in rows])
+        ax.set_xlabel("env steps (thousands)")
+        ax.set_title(label)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylim(0, 1)
+    fig.suptitle("DRL-VO PPO in Lobby, 35 pedestrians")
+    fig.tight_layout()
+    tmp = png_path.with_suffix(".tmp.png")
+    fig.savefig(tmp, dpi=90)
+    plt.close(fig)
+    os.replace(tmp, png_path)
+
+
+# ----------------------------------------------------------------------------- callback
+def make_callback(s: TrainSettings, state: dict, started: float):
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    files = paths(s)
+
+    class CurveAndCheckpoint(BaseCallback):
+        """Episode outcomes -> curve rows each update; checkpoints by wall time; best weights."""
+
+        def __init__(self):
+            super().__init__()
+            self.episodes: list[tuple[str, float, int]] = list(map(tuple, state.get("recent", [])))
+            self.last_checkpoint = time.time()
+            self.last_row = (time.time(), 0)
+
+        def _on_training_start(self) -> None:
+            self.last_row = (time.time(), self.model.num_timesteps)  # resumed runs start late
+
+        def _on_step(self) -> bool:
+            for info in self.locals["infos"]:
+                if "episode" in info:
+                    ep = info["episode"]
+                    self.episodes.append((str(info.get("outcome")), float(ep["r"]), int(ep["l"])))
+                    state["episodes"] += 1
+            self.episodes = self.episodes[-s.curve_window :]
+            return time.time() - started < s.max_hours * 3600
+
+        def _on_rollout_end(self) -> None:
+            if not self.episodes:
+                return
+            now = time.time()
+            outcomes = [e[0] for e in self.episodes]
+            k = len(outcomes)
+            elapsed = state["wall_s"] + now - started
+            rate = (self.model.num_timesteps - self.last_row[1]) / max(now - self.last_row[0], 1e-9)
+            self.last_row = (now, self.model.num_timesteps)
+            success = outcomes.count("success") / k
+            row = {
+                "timesteps": self.model.num_timesteps,
+                "wall_s": round(elapsed, 1),
+                "episodes": state["episodes"],
+                "success_rate": round(success, 4),
+                "collision_rate": round(sum(o.endswith("collision") for o in outcomes) / k, 4),
+                "timeout_rate": round(outcomes.count("timeout") / k, 4),
+                "mean_reward": round(float(np.mean([e[1] for e in self.episodes])), 3),
+                "mean_length": round(float(np.mean([e[2] for e in self.episodes])), 1),
+                "steps_per_s": round(rate, 1),
+            }
+            append_curve_row(files["curve_csv"], row)
+            plot_curve(files["curve_csv"], files["curve_png"])
+            print(f"[ppo] {row}", flush=True)
+            if k >= s.curve_window and success > state["best_success"]:
+                state["best_success"] = success
+                meta = {"timesteps": self.model.num_timesteps, "success": success}
+                save_policy_weights(self.model.policy, files["best"], s.network, meta)
+            if now - self.last_checkpoint > s.checkpoint_minutes * 60:
+                self.checkpoint()
+
+        def checkpoint(self) -> None:
+            save_checkpoint(self.model, state, self.episodes, s, started)
+            self.last_checkpoint = time.time()
+
+    return CurveAndCheckpoint()
+
+
+def save_checkpoint(model, state: dict, episodes: list, s: TrainSettings, started: float) -> None:
+    """Model and state, each written to a temporary file first so a kill never corrupts them."""
+    files = paths(s)
+    files["checkpoint"].parent.mkdir(parents=True, exist_ok=True)
+    tmp = files["checkpoint"].with_name("drl_vo_latest.tmp.zip")
+    model.save(tmp)
+    os.replace(tmp, files["checkpoint"])
+    snapshot = {**state, "timesteps": model.num_timesteps,
+                "wall_s": round(state["wall_s"] + time.time() - started, 1),
+                "recent": [list(e) for e in episodes], "settings": asdict(s)}  # fmt: skip
+    tmp_state = files["state"].with_suffix(".tmp")
+    tmp_state.write_text(json.dumps(snapshot, indent=1))
+    os.replace(tmp_state, files["state"])
+    print(f"[ckpt] {model.num_timesteps} steps -> {files['checkpoint']}", flush=True)
+
+
+# ----------------------------------------------------------------------------- main
+RESUME_OVERRIDES = (
+    "learning_rate", "batch_size", "n_epochs", "gamma", "gae_lambda", "ent_coef", "vf_coef",
+    "max_grad_norm", "target_kl",
+)  # fmt: skip
+
+
+def train(s: TrainSettings) -> None:
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.utils import set_random_seed
+
+    torch.set_num_threads(s.torch_threads)
+    files = paths(s)
+    started = time.time()
+    resume = files["checkpoint"].exists() and files["state"].exists()
+    state = json.loads(files["state"].read_text()) if resume else {}
+    state.setdefault("wall_s", 0.0)
+    state.setdefault("best_success", 0.0)
+    state.setdefault("episodes", 0)
+    # A resumed run reseeds with the step count so it does not replay the first run's episodes.
+    seed = s.seed + int(state.get("timesteps", 0))
+    set_random_seed(seed)
+    venv = make_vec_env(s, seed)
+    if resume:
+        # The settings' PPO hyperparameters override the stored ones, so a tuned rerun resumes
+        # with them (n_steps stays: the rollout buffer's size is part of the checkpoint's run).
+        tuned = {k: getattr(s, k) for k in RESUME_OVERRIDES}
+        model = PPO.load(files["checkpoint"], env=venv, device="cpu", custom_objects=tuned)
+        truncate_curve(files["curve_csv"], model.num_timesteps)
+        print(f"[resume] {model.num_timesteps} steps from {files['checkpoint']}", flush=True)
+    else:
+        model = PPO(
+            "MultiInputPolicy", venv, learning_rate=s.learning_rate, n_steps=s.n_steps,
+            batch_size=s.batch_size, n_epochs=s.n_epochs, gamma=s.gamma,
+            gae_lambda=s.gae_lambda, clip_range=s.clip_range, ent_coef=s.ent_coef,
+            vf_coef=s.vf_coef, max_grad_norm=s.max_grad_norm, target_kl=s.target_kl,
+            policy_kwargs={**policy_kwargs(s.network), "log_std_init": s.log_std_init},
+            seed=seed, device="cpu", verbose=0,
+        )  # fmt: skip
+        if s.bc_steps > 0:
+            behaviour_clone(model, collect_expert(s), s)
+            save_policy_weights(model.policy, files["best"], s.network, {"timesteps": 0})
+    callback = make_callback(s, state, started)
+    # `kill PID` (SIGTERM) ends a run like Ctrl-C: the finally clause below still checkpoints.
+    signal.signal(signal.SIGTERM, _interrupt)
+    remaining = max(s.total_timesteps - model.num_timesteps, 0)
+    try:
+        model.learn(remaining, callback=callback, reset_num_timesteps=not resume)
+    finally:
+        callback.checkpoint()
+        venv.close()
+
+
+# ----------------------------------------------------------------------------- validation
+def validate(weights: list[str], episodes: int, s: TrainSettings = TrainSettings()) -> dict:
+    """Deterministic success rate of weight files on fixed training-distribution episodes.
+
+    The rolling training success is measured with sampled actions over a window that spans
+    several policy versions, so the shipped weights are chosen with this instead: for every
+    file the same chain of ``episodes`` trials (training settings, running crowd, seed 5000).
+    """
+    from .planner import DrlVoPlanner
+
+    results = {}
+    for path in weights:
+        env = make_raw_env(s)
+        planner, outcomes = DrlVoPlanner(weights=path), []
+        for i in range(episodes):
+            obs, _ = env.reset(seed=5000) if i == 0 else env.reset()
+            planner.reset({**env.unwrapped.env_info(), "seed": i})
+            while True:
+                obs, _, terminated, truncated, info = env.step(planner.act(obs))
+                if terminated or truncated:
+                    outcomes.append(info["outcome"])
+                    break
+        results[path] = {o: outcomes.count(o) for o in sorted(set(outcomes))}
+        rate = outcomes.count("success") / episodes
+        print(f"[validate] {path}: success {rate:.2f} over {episodes} episodes "
+              f"{results[path]}", flush=True)  # fmt: skip
+    return results
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--hours", type=float, default=TrainSettings.max_hours)
+    parser.add_argument("--timesteps", type=int, default=TrainSettings.total_timesteps)
+    parser.add_argument("--network", choices=("light", "paper"), default="light")
+    parser.add_argument("--out-dir", default=str(HERE))
+    parser.add_argument("--validate", nargs="+", metavar="WEIGHTS", help="score weight files")
+    parser.add_argument("--episodes", type=int, default=50, help="episodes for --validate")
+    args = parser.parse_args(argv)
+    if args.validate:
+        validate(args.validate, args.episodes)
+        return
+    train(TrainSettings(max_hours=args.hours, total_timesteps=args.timesteps,
+                        network=args.network, out_dir=args.out_dir))  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

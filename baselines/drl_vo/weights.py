@@ -1,0 +1,80 @@
+"""Saving and safely loading the DRL-VO policy weights shipped for the planner.
+
+The file is a plain ``torch.save`` of tensors and basic types (no pickled classes), so it loads
+with ``torch.load(..., weights_only=True)``; the policy is rebuilt from the network name stored
+in it and the state dict loaded strictly.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from gymnasium import spaces
+
+from .network import policy_kwargs
+from .preprocess import observation_space
+
+FORMAT = "crowdnav_bench.drl_vo.policy/1"
+DEFAULT_WEIGHTS = Path(__file__).resolve().parent / "weights" / "drl_vo.pt"
+REGENERATE = (
+    "regenerate it with `python -m crowdnav_bench.baselines.drl_vo.train` (writes "
+    "baselines/drl_vo/weights/drl_vo.pt) or pass weights=PATH to the drl_vo planner"
+)
+
+
+class DrlVoWeightsError(RuntimeError):
+    """The DRL-VO weight file is missing, unreadable or does not fit the network."""
+
+
+def save_policy_weights(policy, path: str | os.PathLike, network: str, meta: dict) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    # No copies: tensors the policy shares (its features extractor appears under three names)
+    # keep one storage, so the file holds each weight once.
+    state = {k: v.detach().cpu() for k, v in policy.state_dict().items()}
+    payload = {"format": FORMAT, "network": network, "state_dict": state, "meta": dict(meta)}
+    tmp = path.with_suffix(".tmp")
+    torch.save(payload, tmp)
+    os.replace(tmp, path)  # a reader never sees half a file
+
+
+def build_policy(network: str):
+    """An untrained SB3 actor-critic policy with DRL-VO's spaces and heads."""
+    from stable_baselines3.common.policies import MultiInputActorCriticPolicy
+
+    return MultiInputActorCriticPolicy(
+        observation_space(),
+        spaces.Box(-1.0, 1.0, (2,), np.float32),
+        lr_schedule=lambda _: 0.0,
+        **policy_kwargs(network),
+    )
+
+
+def load_policy(path: str | os.PathLike | None = None) -> tuple[Any, dict]:
+    """(policy in eval mode, metadata) from a weight file; clear errors if it cannot be used."""
+    path = Path(path) if path is not None else DEFAULT_WEIGHTS
+    if not path.is_file():
+        raise DrlVoWeightsError(f"DRL-VO weight file {path} not found; {REGENERATE}")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice
+        raise DrlVoWeightsError(
+            f"DRL-VO weight file {path} is corrupt or not a weight file "
+            f"({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}); {REGENERATE}"
+        ) from exc
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise DrlVoWeightsError(f"{path} is not a DRL-VO weight file ({FORMAT}); {REGENERATE}")
+    try:
+        policy = build_policy(str(payload["network"]))
+        policy.load_state_dict(payload["state_dict"], strict=True)
+    except (KeyError, ValueError, RuntimeError) as exc:
+        raise DrlVoWeightsError(
+            f"DRL-VO weight file {path} does not fit the network "
+            f"({' '.join(str(exc).split()[:24])} ...); {REGENERATE}"
+        ) from exc
+    policy.set_training_mode(False)
+    return policy, dict(payload.get("meta", {}), network=payload["network"])

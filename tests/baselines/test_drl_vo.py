@@ -1,0 +1,276 @@
+"""DRL-VO: observation wrapper, reward terms, action mapping, training smoke, weight files."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("stable_baselines3")
+
+from crowdnav_bench.baselines.classical.common import DEFAULT_LIDAR, DEFAULT_ROBOT  # noqa: E402
+from crowdnav_bench.baselines.drl_vo.actions import ActionScaler  # noqa: E402
+from crowdnav_bench.baselines.drl_vo.network import DrlVoLight, DrlVoResNet  # noqa: E402
+from crowdnav_bench.baselines.drl_vo.preprocess import (  # noqa: E402
+    DrlVoObservation,
+    DrlVoPreprocessor,
+    PreprocessConfig,
+    front_indices,
+    observation_space,
+    pedestrian_map,
+    pool_scan,
+    subgoal,
+)
+from crowdnav_bench.baselines.drl_vo.reward import (  # noqa: E402
+    DrlVoReward,
+    RewardConfig,
+    goal_reward,
+    heading_reward,
+    obstacle_reward,
+    rotation_reward,
+    vo_heading,
+)
+from crowdnav_bench.baselines.drl_vo.train import TrainSettings, train  # noqa: E402
+from crowdnav_bench.baselines.drl_vo.weights import (  # noqa: E402
+    DrlVoWeightsError,
+    build_policy,
+    load_policy,
+    save_policy_weights,
+)
+
+from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv  # noqa: E402
+
+CFG = PreprocessConfig()
+ENV_INFO = {"lidar": DEFAULT_LIDAR, "robot": DEFAULT_ROBOT, "control_period": 0.05}
+
+
+def raw_obs(scan=None, peds=(), path_x=8.0, goal=(8.0, 0.0)):
+    """A raw env observation: open scan, tracks [x, y, vx, vy], a straight path along x."""
+    tracks = np.zeros((32, 4), np.float32)
+    mask = np.zeros(32, np.float32)
+    for i, p in enumerate(peds):
+        tracks[i], mask[i] = p, 1.0
+    xs = np.minimum(0.25 * np.arange(1, 33), path_x)
+    return {
+        "scan": np.full(1080, 30.0, np.float32) if scan is None else scan,
+        "pedestrians": tracks,
+        "pedestrians_mask": mask,
+        "goal": np.asarray(goal, np.float32),
+        "path": np.stack([xs, np.zeros(32)], 1).astype(np.float32),
+        "velocity": np.zeros(2, np.float32),
+    }
+
+
+# ----------------------------------------------------------------------------- observation
+def test_front_180_degrees_are_the_720_central_beams():
+    assert front_indices(DEFAULT_LIDAR, CFG) == slice(180, 900)
+
+
+def test_scan_pooling_takes_sector_min_and_mean_of_the_front_beams():
+    scan = np.full(1080, 30.0, np.float32)
+    scan[180 + 27 : 180 + 36] = np.arange(1, 10)  # sector 3 of the front: beams 27..35
+    scan[100] = 0.5  # behind the front 180 degrees: ignored
+    scan[180 + 79 * 9] = 45.0  # beyond the 30 m clip
+    pooled = pool_scan(scan[front_indices(DEFAULT_LIDAR, CFG)], CFG)
+    assert pooled.shape == (2, 80)
+    assert pooled[0, 3] == 1.0 and pooled[1, 3] == pytest.approx(5.0)
+    assert pooled[0, 0] == 30.0 and pooled[1, 79] == 30.0
+    image = DrlVoPreprocessor(ENV_INFO)(raw_obs(scan))["image"]
+    assert image[2, 0, 3] == pytest.approx(2 * 1.0 / 30 - 1)  # min row, normalised
+    assert image[2, 1, 3] == pytest.approx(2 * 5.0 / 30 - 1)  # mean row
+    np.testing.assert_array_equal(image[2, :20], image[2, 20:40])  # 20 x 80 tiled 4 times
+    assert image[2, 0, 0] == pytest.approx(1.0)
+
+
+def test_scan_history_keeps_the_last_ten_scans_oldest_first():
+    prep = DrlVoPreprocessor(ENV_INFO)
+    near = np.full(1080, 3.0, np.float32)
+    first = prep(raw_obs())["image"][2]
+    assert np.all(first == 1.0)  # the first scan fills the whole history
+    second = prep(raw_obs(near))["image"][2]
+    assert np.all(second[:18] == 1.0) and np.all(second[18:20] == pytest.approx(2 * 3 / 30 - 1))
+    for _ in range(9):
+        latest = prep(raw_obs(near))["image"][2]
+    assert np.all(latest == pytest.approx(2 * 3 / 30 - 1))
+    prep.reset()
+    assert np.all(prep(raw_obs())["image"][2] == 1.0)
+
+
+def test_pedestrian_lands_in_its_cell_with_normalised_velocity():
+    peds = [(5.1, -2.3, 1.0, -0.5), (-1.0, 0.0, 1.0, 1.0), (2.0, 10.5, 1.0, 1.0)]
+    tracks, mask = raw_obs(peds=peds)["pedestrians"], raw_obs(peds=peds)["pedestrians_mask"]
+    grid = pedestrian_map(tracks, mask, CFG)
+    row, col = math.floor(5.1 / 0.25), math.floor((-2.3 + 10) / 0.25)  # 20, 30
+    assert (row, col) == (20, 30)
+    assert grid[0, row, col] == pytest.approx(0.5) and grid[1, row, col] == pytest.approx(-0.25)
+    assert np.count_nonzero(grid) == 2  # behind the robot and beyond 10 m to the side: dropped
+    mask[0] = 0.0
+    assert not pedestrian_map(tracks, mask, CFG).any()
+    fast = pedestrian_map(np.array([[1.0, 0.0, 3.0, -5.0]]), np.ones(1), CFG)
+    assert fast[0, 4, 40] == 1.0 and fast[1, 4, 40] == -1.0  # clipped at 2 m/s
+
+
+def test_subgoal_is_two_metres_along_the_path_or_the_nearer_goal():
+    np.testing.assert_allclose(subgoal(raw_obs(), CFG), [1.0, 0.0])
+    near = raw_obs(path_x=1.0, goal=(1.0, 0.0))
+    np.testing.assert_allclose(subgoal(near, CFG), [0.5, 0.0])
+
+
+def test_observation_wrapper_on_the_env_fits_its_space():
+    env = DrlVoObservation(CrowdNavEnv("lobby", num_pedestrians=5, control_period=0.05))
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    obs, *_ = env.step(np.array([0.5, 0.0]))
+    assert env.observation_space.contains(obs)
+
+
+# ----------------------------------------------------------------------------- reward
+def test_goal_obstacle_and_rotation_terms():
+    cfg = RewardConfig()
+    assert goal_reward("success", 0.1, cfg) == 20.0
+    assert goal_reward("timeout", 0.1, cfg) == -20.0
+    assert goal_reward(None, 0.5, cfg) == pytest.approx(1.6)
+    assert obstacle_reward("pedestrian_collision", 5.0, cfg) == -20.0
+    assert obstacle_reward("static_collision", 5.0, cfg) == -20.0
+    assert obstacle_reward(None, 0.4, cfg) == pytest.approx(-0.1)
+    assert obstacle_reward(None, 1.0, cfg) == 0.0
+    assert rotation_reward(1.5, cfg) == pytest.approx(-0.15)
+    assert rotation_reward(-1.5, cfg) == pytest.approx(-0.15)
+    assert rotation_reward(0.9, cfg) == 0.0
+
+
+def test_vo_heading_term():
+    cfg = RewardConfig()
+    assert vo_heading(0.3, 1.0, np.zeros((0, 4)), cfg) == 0.3  # nobody in range: the goal
+    assert vo_heading(0.3, 1.0, np.array([[8.0, 0.0, 0.0, 0.0]]), cfg) == 0.3  # beyond 7 m
+    # A standing pedestrian 3 m ahead blocks a cone of asin(0.9 / 3) = 17.5 deg; the free
+    # heading nearest the goal is the first 5-degree grid heading outside it, 20 deg.
+    theta = vo_heading(0.0, 1.0, np.array([[3.0, 0.0, 0.0, 0.0]]), cfg)
+    assert abs(theta) == pytest.approx(math.radians(20))
+    # A pedestrian ahead walking away as fast as the robot leaves the goal heading free.
+    assert vo_heading(0.0, 1.0, np.array([[3.0, 0.0, 1.0, 0.0]]), cfg) == 0.0
+    # Overlapping: every heading blocked, the original's fallback pi/2.
+    assert vo_heading(0.0, 1.0, np.array([[0.5, 0.0, 0.0, 0.0]]), cfg) == math.pi / 2
+    obs = raw_obs(peds=[(3.0, 0.0, 0.0, 0.0)])
+    expected = 0.6 * (math.pi / 6 - math.radians(20))
+    assert heading_reward(obs, 1.0, cfg) == pytest.approx(expected)
+    assert heading_reward(raw_obs(), 1.0, cfg) == pytest.approx(0.6 * math.pi / 6)
+
+
+def test_reward_wrapper_sums_its_terms():
+    env = DrlVoReward(CrowdNavEnv("lobby", num_pedestrians=5, control_period=0.05))
+    env.reset(seed=1)
+    _, reward, *_, info = env.step(np.array([0.5, 1.5]))
+    terms = info["reward_terms"]
+    assert set(terms) == {"goal", "obstacle", "rotation", "heading"}
+    assert reward == pytest.approx(sum(terms.values()))
+    assert terms["rotation"] == pytest.approx(-0.15)
+
+
+# ----------------------------------------------------------------------------- actions, nets
+def test_action_scaling_to_the_robot_limits_and_back():
+    scaler = ActionScaler(DEFAULT_ROBOT)
+    np.testing.assert_allclose(scaler.to_robot([-1, -1]), [0.0, -2.0])
+    np.testing.assert_allclose(scaler.to_robot([1, 1]), [1.0, 2.0])
+    np.testing.assert_allclose(scaler.to_robot([0, 0]), [0.5, 0.0])
+    np.testing.assert_allclose(scaler.to_robot([3, -3]), [1.0, -2.0])  # clipped
+    np.testing.assert_allclose(scaler.to_policy(scaler.to_robot([0.2, -0.6])), [0.2, -0.6])
+
+
+@pytest.mark.parametrize("cls", [DrlVoLight, DrlVoResNet])
+def test_both_networks_give_256_features(cls):
+    net = cls(observation_space()).eval()
+    batch = {"image": torch.zeros(2, 3, 80, 80), "goal": torch.zeros(2, 2)}
+    with torch.no_grad():
+        assert net(batch).shape == (2, 256)
+
+
+# ----------------------------------------------------------------------------- training, weights
+def tiny_settings(tmp_path, total: int) -> TrainSettings:
+    return TrainSettings(
+        num_pedestrians=5, max_goal_distance=8.0, num_envs=1, n_steps=128, batch_size=64,
+        n_epochs=1, bc_steps=128, bc_epochs=1, bc_batch=64, total_timesteps=total,
+        curve_window=1, torch_threads=1, out_dir=str(tmp_path),
+    )  # fmt: skip
+
+
+def test_learn_smoke_checkpoints_and_resumes(tmp_path):
+    train(tiny_settings(tmp_path, 256))
+    checkpoint = tmp_path / "checkpoints" / "drl_vo_latest.zip"
+    assert checkpoint.exists() and (tmp_path / "checkpoints" / "drl_vo_best.pt").exists()
+    rows = (tmp_path / "learning_curve.csv").read_text().splitlines()
+    assert rows[0].startswith("timesteps,") and len(rows) >= 2
+    assert (tmp_path / "learning_curve.png").exists()
+    train(tiny_settings(tmp_path, 384))  # resumes: one more rollout of 128 steps
+    from stable_baselines3 import PPO
+
+    assert PPO.load(checkpoint, device="cpu").num_timesteps == 384
+
+
+def test_weights_round_trip_and_deterministic_planner(tmp_path):
+    from crowdnav_bench.baselines.drl_vo.planner import DrlVoPlanner
+
+    policy = build_policy("light")
+    path = tmp_path / "w.pt"
+    save_policy_weights(policy, path, "light", {"timesteps": 7})
+    loaded, meta = load_policy(path)
+    assert meta == {"timesteps": 7, "network": "light"}
+    for a, b in zip(policy.state_dict().values(), loaded.state_dict().values(), strict=True):
+        assert torch.equal(a, b)
+    planner = DrlVoPlanner(weights=path)
+    planner.reset(ENV_INFO)
+    obs = raw_obs(peds=[(3.0, 1.0, -0.5, 0.0)])
+    v, w = planner.act(obs)
+    assert 0.0 <= v <= 1.0 and -2.0 <= w <= 2.0
+    planner.reset(ENV_INFO)
+    np.testing.assert_array_equal(planner.act(obs), [v, w])
+    with pytest.raises(ValueError, match="control period"):
+        planner.reset({**ENV_INFO, "control_period": 0.1})
+
+
+def test_missing_and_corrupt_weights_give_clear_errors(tmp_path):
+    with pytest.raises(DrlVoWeightsError, match="not found.*drl_vo.train"):
+        load_policy(tmp_path / "absent.pt")
+    corrupt = tmp_path / "corrupt.pt"
+    corrupt.write_bytes(b"\x00not a torch file" * 10)
+    with pytest.raises(DrlVoWeightsError, match="corrupt.*drl_vo.train"):
+        load_policy(corrupt)
+    foreign = tmp_path / "foreign.pt"
+    torch.save({"weights": torch.zeros(3)}, foreign)
+    with pytest.raises(DrlVoWeightsError, match="not a DRL-VO weight file"):
+        load_policy(foreign)
+    wrong = tmp_path / "wrong.pt"
+    save_policy_weights(build_policy("light"), wrong, "paper", {})
+    with pytest.raises(DrlVoWeightsError, match="does not fit"):
+        load_policy(wrong)
+
+
+def test_registered_lazily_without_importing_torch():
+    code = (
+        "import sys, crowdnav_bench; from crowdnav_bench.planning import discover, "
+        "available_planners; discover(); assert 'drl_vo' in available_planners(); "
+        "assert 'torch' not in sys.modules, 'torch imported by discovery'"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_continuing_crowd_keeps_the_crowd_between_episodes():
+    from crowdnav_bench.baselines.drl_vo.train import ContinuingCrowd
+
+    # No pedestrians, so a restart spot is never blocked; every episode times out (a failure).
+    base = CrowdNavEnv("lobby", num_pedestrians=0, control_period=0.05, time_limit=0.2)
+    env = ContinuingCrowd(base, fresh_every=3)
+    clock, starts, goals = [], [], []
+    for episode in range(4):
+        _, info = env.reset(seed=0) if episode == 0 else env.reset()
+        clock.append(info["time"])
+        starts.append(info["pose"][:2])
+        while True:
+            *_, terminated, truncated, info = env.step(np.zeros(2))
+            if terminated or truncated:
+                break
+        goals.append(info["goal_world"])
+    assert clock[0] == 0.0 and clock[1] > 0.0 and clock[2] == 0.0 and clock[3] > 0.0
+    np.testing.assert_allclose(starts[1], goals[0])  # restarted at the goal it failed to reach
