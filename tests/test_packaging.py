@@ -9,9 +9,11 @@ import importlib.resources, importlib.util, json
 import crowdnav_bench, crowdnav_bench.planners, crowdnav_bench.baselines, crowdnav_bench.worlds
 files = sorted(p.name for p in importlib.resources.files("crowdnav_bench.worlds").iterdir()
                if p.name.endswith(".yaml"))
+weights = importlib.resources.files("crowdnav_bench.baselines.drl_vo") / "weights" / "drl_vo.pt"
 print(json.dumps({
     "generic": [n for n in ("planners", "baselines", "worlds") if importlib.util.find_spec(n)],
     "worlds": files,
+    "drl_vo_weights": weights.is_file(),
 }))
 """
 
@@ -22,6 +24,7 @@ def test_imports_from_any_directory(tmp_path):
     )
     found = json.loads(out.stdout)
     assert found["generic"] == []
+    assert found["drl_vo_weights"]  # trained weights ship inside the wheel
     assert found["worlds"] == sorted(
         f"{w}.yaml" for w in ("lobby", "cumberland", "freiburg", "autolab", "square", "hospital")
     )
