@@ -247,13 +247,15 @@ def test_missing_and_corrupt_weights_give_clear_errors(tmp_path):
         load_policy(wrong)
 
 
-def test_registered_lazily_without_importing_torch():
+def test_registered_lazily_without_importing_torch(tmp_path):
     code = (
         "import sys, crowdnav_bench; from crowdnav_bench.planning import discover, "
         "available_planners; discover(); assert 'drl_vo' in available_planners(); "
         "assert 'torch' not in sys.modules, 'torch imported by discovery'"
     )
-    subprocess.run([sys.executable, "-c", code], check=True)
+    # cwd outside the checkout: `python -c` puts the cwd first on sys.path, and the source
+    # tree's crowdnav_bench/ would shadow the installed package that maps baselines/ inside it.
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=tmp_path)
 
 
 def test_continuing_crowd_keeps_the_crowd_between_episodes():
