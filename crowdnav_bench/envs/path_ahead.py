@@ -38,6 +38,3 @@ class PathAhead:
         c, s = math.cos(yaw), math.sin(yaw)
         rel = self.ahead_world() - (x, y)
         return np.stack([c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]], axis=1)
-
-    def remaining_length(self) -> float:
-        return (len(self.points) - 1 - self.index) * self.spacing
