@@ -17,7 +17,7 @@ from crowdnav_bench.envs.render import TopDownRenderer
 from crowdnav_bench.sim.config import SimConfig, config_to_dict, replace_nested
 from crowdnav_bench.sim.global_planner import GlobalPlanner, path_length, straight_line
 from crowdnav_bench.sim.simulator import Simulator
-from crowdnav_bench.world.geometry import StaticGeometry, static_geometry
+from crowdnav_bench.world.geometry import obstacle_geometry, static_geometry
 from crowdnav_bench.world.grid import FreeSpace
 from crowdnav_bench.world.loader import load_world
 from crowdnav_bench.world.schema import Pose, World
@@ -344,7 +344,9 @@ class CrowdNavEnv(gym.Env):
         if self.render_mode != "rgb_array":
             return None
         if self._renderer is None:
-            unmapped = _unmapped_geometry(self.world) if self.changed_map else None
+            unmapped = (
+                obstacle_geometry(self.world.unmapped_obstacles) if self.changed_map else None
+            )
             self._renderer = TopDownRenderer(
                 self.world.extent, static_geometry(self.world), unmapped
             )
@@ -357,15 +359,6 @@ class CrowdNavEnv(gym.Env):
             robot.pose, self.cfg.robot.radius, self.sim.ped_pos, self.cfg.crowd.radius,
             path=self._path_world, goal=self.goal, scan_points=hits[hit],
         )  # fmt: skip
-
-
-def _unmapped_geometry(world: World) -> StaticGeometry:
-    only = World(
-        name=world.name, extent=world.extent, walls=(), obstacles=world.unmapped_obstacles,
-        unmapped_obstacles=(), waypoints=(), groups=(), robot_start=world.robot_start,
-        route=world.route, free_regions=(),
-    )  # fmt: skip
-    return static_geometry(only)
 
 
 def _as_pose(value, name: str) -> Pose:

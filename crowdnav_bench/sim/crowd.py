@@ -13,7 +13,7 @@ import numba
 import numpy as np
 
 from crowdnav_bench.sim.config import CrowdConfig
-from crowdnav_bench.sim.navfield import NavField
+from crowdnav_bench.sim.navfield import NavField, _line_of_sight
 from crowdnav_bench.world.geometry import StaticGeometry, signed_distance
 from crowdnav_bench.world.schema import World
 
@@ -39,6 +39,7 @@ class Crowd:
         self.world = world
         self.cfg = cfg
         self.geometry = geometry
+        self._edges = np.ascontiguousarray(geometry.edges, dtype=np.float64)
         names = [wp.name for wp in world.waypoints]
         self.targets = np.array([[wp.x, wp.y] for wp in world.waypoints], dtype=float).reshape(
             -1, 2
@@ -75,7 +76,7 @@ class Crowd:
                 cand = centre + rng.uniform(-half, half, size=(64, 2))
                 ok = signed_distance(self.geometry, cand) > r + 0.05
                 ok &= np.linalg.norm(cand - keep_clear, axis=1) > keep_clear_radius + r + 0.3
-                ok &= _visible_from(centre, cand, self.geometry)
+                ok &= _line_of_sight(cand, centre, self._edges)
                 for p in cand[ok]:
                     if placed == size:
                         break
@@ -155,19 +156,3 @@ def _advance_waypoints(
             waypoint[i] = route_flat[route_start[g] + route_pos[i]]
             stuck[i] = 0.0
             best[i] = _grid_value(distance, waypoint[i], x, y, origin, resolution)
-
-
-def _visible_from(origin: np.ndarray, points: np.ndarray, geometry: StaticGeometry) -> np.ndarray:
-    """Whether the segment origin -> point crosses no static edge, per point."""
-    edges = geometry.edges
-    if len(points) == 0 or len(edges) == 0:
-        return np.ones(len(points), dtype=bool)
-    p = origin[None, None, :]
-    d = points[:, None, :] - p  # (N, 1, 2)
-    a, e = edges[None, :, :2], edges[None, :, 2:] - edges[None, :, :2]
-    denom = d[..., 0] * e[..., 1] - d[..., 1] * e[..., 0]
-    safe = np.where(np.abs(denom) < 1e-12, np.inf, denom)
-    t = ((a[..., 0] - p[..., 0]) * e[..., 1] - (a[..., 1] - p[..., 1]) * e[..., 0]) / safe
-    u = ((a[..., 0] - p[..., 0]) * d[..., 1] - (a[..., 1] - p[..., 1]) * d[..., 0]) / safe
-    crosses = (np.abs(denom) >= 1e-12) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
-    return ~crosses.any(axis=1)

@@ -62,6 +62,14 @@ def static_geometry(world: World, include_unmapped: bool = False) -> StaticGeome
     quads: list[np.ndarray] = []
     for wall in world.walls:
         quads += wall_quads(wall)
+    return obstacle_geometry(obstacles, quads)
+
+
+def obstacle_geometry(
+    obstacles: list[Obstacle] | tuple[Obstacle, ...], quads: list[np.ndarray] | None = None
+) -> StaticGeometry:
+    """Boxes and discs as geometry arrays, after any `quads` already built (walls)."""
+    quads = list(quads or [])
     discs = []
     for ob in obstacles:
         if isinstance(ob, BoxObstacle):
