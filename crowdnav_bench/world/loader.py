@@ -3,8 +3,14 @@
 `load_world` turns a built-in world name or a file path into a validated `World`. Every problem
 raises one `WorldFileError` naming the file, the field path (``walls[3].points[1]``) and the bad
 value, so a hand-edited world fails on the line that is wrong instead of deep in the simulator.
-Files are parsed with a safe YAML loader (no object construction) that also rejects duplicate
-keys, which plain ``yaml.safe_load`` would silently merge.
+Files are parsed with a safe YAML loader (no object construction: a ``!!python/...`` tag is an
+error) that also rejects duplicate keys, which plain ``yaml.safe_load`` would silently merge.
+
+Beyond the types, the loader bounds what the rest of the benchmark can handle, so a file that
+loads also builds an env: files of at most `MAX_FILE_BYTES`, numbers of magnitude at most
+`MAX_MAGNITUDE` (larger ones overflow the geometry's squared distances into inf/NaN), extents
+of at most `MAX_EXTENT_SIDE` a side (the env rasterises the world at 0.05 m), group spawn points
+outside every wall and obstacle, and every route goal reachable from the robot start.
 """
 
 from __future__ import annotations
@@ -12,13 +18,16 @@ from __future__ import annotations
 import importlib.resources
 import math
 import os
+import reprlib
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
+from scipy import ndimage
 
 from crowdnav_bench.world.geometry import signed_distance, static_geometry
+from crowdnav_bench.world.grid import OccupancyGrid
 from crowdnav_bench.world.schema import (
     BoxObstacle,
     DiscObstacle,
@@ -44,13 +53,25 @@ BUILTIN_WORLDS: tuple[str, ...] = (
 ROBOT_RADIUS = 0.2  # clearance required around the robot start and every route goal
 DEFAULT_WALL_THICKNESS = 0.2
 _MIN_PIECE = 1e-6  # shorter wall pieces have no direction, so geometry cannot build a box
+MAX_FILE_BYTES = 4 << 20  # built-in worlds are ~4 KB; PyYAML's pure-Python parser is ~1 MB/s
+MAX_MAGNITUDE = 1e4  # m (and rad, weights): squared distances stay far from float overflow
+MAX_EXTENT_SIDE = 200.0  # m; the env's 0.05 m grids of a 200 m world are ~16 M cells
+REACH_RESOLUTION = 0.1  # m, the global planner's grid: a goal it cannot reach is an error here
+_SNAP = 0.5  # m, how far the global planner moves a start or goal onto its free grid
+
+# Bad values are quoted in errors, but never in full: a list of a million points, or a YAML
+# alias bomb (a few lines that expand to a billion references), would make the message itself
+# the crash.
+_SHORT = reprlib.Repr()  # keyword arguments only from Python 3.12
+_SHORT.maxlevel, _SHORT.maxlist, _SHORT.maxdict = 3, 6, 6
+_SHORT.maxstring = _SHORT.maxother = 80
 
 
 class WorldFileError(ValueError):
     """A world file (or an imported scenario) is malformed; the message says where and why."""
 
     def __init__(self, source: str, path: str, problem: str, value: Any = None) -> None:
-        shown = "" if value is None else f" (got {value!r})"
+        shown = "" if value is None else f" (got {_SHORT.repr(value)})"
         where = f"{source}: {path}: " if path else f"{source}: "
         super().__init__(f"{where}{problem}{shown}")
         self.source, self.field, self.problem, self.value = source, path, problem, value
@@ -64,6 +85,12 @@ def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode) -> dict
     seen: set = set()
     for key_node, _ in node.value:
         key = loader.construct_object(key_node)
+        try:
+            hash(key)
+        except TypeError:  # `? [1, 2]` makes a list key, which `in` below could not look up
+            raise yaml.constructor.ConstructorError(
+                None, None, f"unhashable key (a {key_node.id})", key_node.start_mark
+            ) from None
         if key in seen:
             raise yaml.constructor.ConstructorError(
                 None, None, f"duplicate key {key!r}", key_node.start_mark
@@ -101,11 +128,27 @@ def load_world(path_or_name: str | os.PathLike[str]) -> World:
                 "",
                 f"neither a world file nor a built-in world name; built-in: {BUILTIN_WORLDS}",
             )
+    return parse_world(_read_yaml(path), source=str(path))
+
+
+def _read_yaml(path: Path) -> Any:
     try:
-        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_UniqueKeyLoader)  # noqa: S506
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise WorldFileError(
+                str(path), "", f"file is {size} bytes, more than the {MAX_FILE_BYTES} allowed"
+            )
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise WorldFileError(str(path), "", f"cannot read file: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise WorldFileError(str(path), "", f"not UTF-8 text: {exc}") from None
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
         raise WorldFileError(str(path), "", f"not valid YAML: {exc}") from None
-    return parse_world(data, source=str(path))
+    except RecursionError:  # PyYAML composes nested collections recursively
+        raise WorldFileError(str(path), "", "not valid YAML: nested too deeply") from None
 
 
 # ----------------------------------------------------------------------------- parsing
@@ -144,8 +187,11 @@ class _Reader:
         # bool is an int subclass in Python; `true` as a coordinate is a typo, not 1.0.
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.fail(path, "must be a number", value)
-        if not math.isfinite(value):
+        if isinstance(value, float) and not math.isfinite(value):
             raise self.fail(path, "must be finite", value)
+        # Compared before any float(): a 400-digit YAML integer would overflow the conversion.
+        if abs(value) > MAX_MAGNITUDE:
+            raise self.fail(path, f"must be at most {MAX_MAGNITUDE:g} in magnitude", value)
         if low is not None and (value <= low if strict else value < low):
             raise self.fail(path, f"must be {'>' if strict else '>='} {low}", value)
         return float(value)
@@ -216,16 +262,27 @@ def parse_world(data: Any, source: str = "<memory>") -> World:
             _region(r, reg, f"free_regions[{i}]")
             for i, reg in enumerate(r.seq(doc.get("free_regions", []), "free_regions"))
         ),
-        description=str(doc.get("description", "")),
+        description=_description(r, doc.get("description", "")),
         source=source,
     )
     _check_placements(r, world)
     return world
 
 
+def _description(r: _Reader, value: Any) -> str:
+    if value is None:
+        return ""
+    if not isinstance(value, str):
+        raise r.fail("description", "must be a string", value)
+    return value
+
+
 def _extent(r: _Reader, value: Any) -> Extent:
     m = r.mapping(value, "extent", {"x", "y"}, set())
     (xmin, xmax), (ymin, ymax) = r.span(m["x"], "extent.x"), r.span(m["y"], "extent.y")
+    for axis, (lo, hi) in (("x", (xmin, xmax)), ("y", (ymin, ymax))):
+        if hi - lo > MAX_EXTENT_SIDE:
+            raise r.fail(f"extent.{axis}", f"side is longer than {MAX_EXTENT_SIDE:g} m", m[axis])
     return Extent(xmin, xmax, ymin, ymax)
 
 
@@ -306,7 +363,7 @@ def _group(r: _Reader, value: Any, path: str, names: set[str], extent: Extent) -
         r.number(s, f"{path}.spread[{j}]", 0.0, strict=False)
     route = r.seq(m["route"], f"{path}.route", 1)
     for j, name in enumerate(route):
-        if name not in names:
+        if not isinstance(name, str) or name not in names:
             raise r.fail(f"{path}.route[{j}]", f"unknown waypoint; known: {sorted(names)}", name)
     return PedestrianGroup(
         spawn=spawn,  # type: ignore[arg-type]
@@ -324,12 +381,20 @@ def _pose(r: _Reader, value: Any, path: str) -> Pose:
 
 
 def _check_placements(r: _Reader, world: World) -> None:
-    """Robot start and route goals must be in the extent and clear of every static shape.
+    """Robot start and route goals must be in the extent, clear of every static shape and
+    reachable from the start; group spawn points must be outside every shape.
 
     Unmapped obstacles count too: a goal inside one could never be reached in the changing-map
-    variant.
+    variant, and pedestrians spawn with them in place.
     """
     geometry = static_geometry(world, include_unmapped=True)
+    if world.groups:
+        spawns = np.array([g.spawn for g in world.groups], dtype=float)
+        for i, c in enumerate(signed_distance(geometry, spawns)):
+            if c <= 0.0:  # the crowd spawns in line of sight of it: inside a wall there is none
+                raise r.fail(
+                    f"groups[{i}].spawn", "inside a wall or obstacle", list(world.groups[i].spawn)
+                )
     places: list[tuple[str, Point]] = [("robot_start", (world.robot_start.x, world.robot_start.y))]
     places += [(f"route[{i}]", g) for i, g in enumerate(world.route)]
     clearance = signed_distance(geometry, np.array([p for _, p in places]))
@@ -343,6 +408,35 @@ def _check_placements(r: _Reader, world: World) -> None:
                 f" (clearance {c:.3f} m)",
                 list(p),
             )
+    _check_reachable(r, world, places)
+
+
+def _check_reachable(r: _Reader, world: World, places: list[tuple[str, Point]]) -> None:
+    """Every route goal in the robot start's free component, on the global planner's grid.
+
+    Otherwise the env's planner fails at that trial's reset (deep inside a run); here the file
+    is named instead. Judged on the prior map plus the unmapped obstacles, like the clearance.
+    """
+    geometry = static_geometry(world, include_unmapped=True)
+    ok = reachable(geometry, world.extent, places[0][1], np.array([p for _, p in places[1:]]))
+    for (path, p), good in zip(places[1:], ok, strict=True):
+        if not good:
+            raise r.fail(path, "cannot be reached from robot_start (walled off)", list(p))
+
+
+def reachable(geometry, extent: Extent, start: Point, points: np.ndarray) -> np.ndarray:
+    """Whether the robot can drive from `start` to each point (N, 2) among the static shapes."""
+    grid = OccupancyGrid.from_geometry(geometry, extent, REACH_RESOLUTION)
+    free = ~grid.inflated(ROBOT_RADIUS)
+    labels, _ = ndimage.label(free)
+    # The planner snaps a point that the grid's one-cell rounding puts just inside the
+    # inflation to the nearest free cell; do the same before comparing components.
+    dist, nearest = ndimage.distance_transform_edt(~free, return_indices=True)
+    cells = grid.to_cell(np.vstack([np.reshape(start, (1, 2)), np.reshape(points, (-1, 2))]))
+    rows, cols = cells[:, 0], cells[:, 1]
+    label = labels[nearest[0, rows, cols], nearest[1, rows, cols]]
+    label = np.where(dist[rows, cols] * grid.resolution <= _SNAP, label, 0)
+    return (label[1:] != 0) & (label[1:] == label[0])
 
 
 # ----------------------------------------------------------------------------- writing

@@ -12,7 +12,7 @@ overridden by an argument:
 * free_regions: one rectangle, the bounding box of the wall segments (the grid's free-space
   sampler keeps only cells clear of walls and reachable from the robot start);
 * route: the robot agent's own waypoints, then every other waypoint, in file order, keeping those
-  clear of walls by the robot radius (at least 2 are needed);
+  clear of walls by the robot radius and reachable from the robot start (at least 2 are needed);
 * robot_start: the type-2 agent's position, yaw 0;
 * queues become plain waypoints of radius `default_radius` (nobody waits in them).
 
@@ -32,8 +32,8 @@ from typing import Any
 import numpy as np
 
 from crowdnav_bench.world.geometry import StaticGeometry, signed_distance, wall_quads
-from crowdnav_bench.world.loader import ROBOT_RADIUS, WorldFileError, parse_world
-from crowdnav_bench.world.schema import Point, Wall, World
+from crowdnav_bench.world.loader import ROBOT_RADIUS, WorldFileError, parse_world, reachable
+from crowdnav_bench.world.schema import Extent, Point, Wall, World
 
 EXTENT_PAD = 0.5
 ROBOT_TYPE = 2
@@ -226,9 +226,16 @@ def _default_route(doc: dict, order: list[str], waypoints: dict, source: str) ->
         & (points[:, 1] >= ymin)
         & (points[:, 1] <= ymax)
     )
-    route = [tuple(p) for p, ok in zip(points.tolist(), clear & inside, strict=True) if ok]
+    extent = Extent(xmin, xmax, ymin, ymax)
+    # Waypoints outside the building or in a walled-off room would fail the env's planner.
+    reach = reachable(geometry, extent, tuple(doc["robot_start"][:2]), points)
+    keep = clear & inside & reach
+    route = [tuple(p) for p, ok in zip(points.tolist(), keep, strict=True) if ok]
     if len(route) < 2:
         raise WorldFileError(
-            source, "route", "fewer than 2 waypoints are clear of walls; pass route=[...]"
+            source,
+            "route",
+            "fewer than 2 waypoints are clear of walls and reachable from the robot start;"
+            " pass route=[...]",
         )
     return route  # type: ignore[return-value]

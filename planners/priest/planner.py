@@ -89,9 +89,9 @@ class PriestPlanner:
         subgoal, reference = subgoal_and_reference(
             goal, _array(obs, "path", (0, 2)), cfg.subgoal_distance, cfg.v_max * cfg.horizon
         )
-        return PlanningProblem(initial_state, subgoal, reference, field, self._warm_start())
+        return PlanningProblem(initial_state, subgoal, reference, field, self.warm_start())
 
-    def _warm_start(self) -> np.ndarray | None:
+    def warm_start(self) -> np.ndarray | None:
         """Previous plan, shifted one control period in time and moved into the new frame
         by dead reckoning of the last command (Bernstein coefficients transform like points)."""
         if self._previous is None:

@@ -1,0 +1,18 @@
+"""CrowdSurfer (VQ-VAE + PixelCNN prior refined by PRIEST): see docs/crowdsurfer.md.
+
+Importing this package registers the planner ``crowdsurfer``; torch and the networks are loaded
+only when the planner is made, so discovery stays cheap.
+"""
+
+from __future__ import annotations
+
+from crowdnav_bench.planning import register_planner
+
+
+@register_planner("crowdsurfer")
+def make_planner(**settings):
+    """The ``crowdsurfer`` planner (settings: ``weights``, ``num_samples``, ``iterations``,
+    ``temperature``, ``warm_start``, ``threads``, ``seed``, PRIEST overrides)."""
+    from .planner import make_crowdsurfer
+
+    return make_crowdsurfer(**settings)

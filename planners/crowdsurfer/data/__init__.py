@@ -1,0 +1,1 @@
+"""CrowdSurfer's expert data: collection (`collect`) and loading for training (`dataset`)."""

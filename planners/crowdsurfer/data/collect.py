@@ -1,0 +1,194 @@
+"""Collect CrowdSurfer's expert demonstrations: a privileged PRIEST drives, we keep what it drove.
+
+Run ``python -m crowdnav_bench.planners.crowdsurfer.data.collect`` (``--help`` for settings).
+
+The expert is PRIEST with a large budget, the global plan and the simulator's ground-truth
+pedestrian tracks (positions and velocities, no perception noise). It drives the robot in Lobby
+with 35 pedestrians between random start/goal pairs, trial after trial through a running crowd.
+Every control step's observation goes through CrowdSurfer's `FeatureBuilder`; a sample pairs the
+features at time t with the trajectory the robot *actually drove* over the next 5 s, in the robot
+frame at t, fitted to the degree-10 Bernstein basis. Only windows that end before the trial ends
+are kept, and a trial that ends in a collision also loses its last `COLLISION_MARGIN` seconds
+before the window end, so the data holds no driving that led into a collision.
+
+Work is split into shards (one env seed and a fixed number of trials each), written atomically
+as ``shard_NNNNN.npz``; a rerun skips finished shards, so collection resumes where it stopped.
+Shards run in parallel worker processes; ``summary.json`` totals what was collected.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+import numpy as np
+
+HORIZON = 5.0  # s of driven trajectory per sample
+COLLISION_MARGIN = 2.0  # s of driving before a collision that no sample may contain
+DEGREE = 10
+
+
+@dataclass(frozen=True)
+class CollectSettings:
+    out: str = "data/crowdsurfer"
+    world: str = "lobby"
+    peds: int = 35
+    shards: int = 64
+    trials_per_shard: int = 8
+    seed: int = 1000
+    workers: int = 2
+    expert_samples: int = 160
+    expert_iterations: int = 12
+    control_period: float = 0.1
+
+
+def fit_window(poses: np.ndarray, control_period: float) -> np.ndarray:
+    """Bernstein coefficients (2, DEGREE + 1) of world poses (k, 3) driven from poses[0] on,
+    expressed in the robot frame of poses[0]; time runs 0, dt, 2 dt, ... over `HORIZON`."""
+    from crowdnav_bench.planners.priest.bernstein import bernstein_matrix
+
+    x0, y0, th = poses[0]
+    c, s = np.cos(th), np.sin(th)
+    dx, dy = poses[:, 0] - x0, poses[:, 1] - y0
+    local = np.stack([c * dx + s * dy, -s * dx + c * dy], axis=1)
+    tau = np.arange(len(poses)) * control_period / HORIZON
+    coeffs, *_ = np.linalg.lstsq(bernstein_matrix(DEGREE, tau), local, rcond=None)
+    return coeffs.T
+
+
+def window_starts(num_poses: int, steps: int, outcome: str | None, control_period: float):
+    """Start indices of the kept windows of one trial with poses 0..num_poses-1."""
+    last = num_poses - 1 - steps
+    if outcome in ("pedestrian_collision", "static_collision"):
+        last -= int(round(COLLISION_MARGIN / control_period))
+    return range(0, max(last + 1, 0))
+
+
+def collect_shard(settings: CollectSettings, shard: int) -> dict:
+    from crowdnav_bench.planners.priest import PriestPlanner
+
+    from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
+
+    from ..features import FeatureBuilder
+
+    cfg = settings
+    env = CrowdNavEnv(
+        world=cfg.world, num_pedestrians=cfg.peds, global_plan=True,
+        control_period=cfg.control_period,
+    )  # fmt: skip
+    expert = PriestPlanner(num_samples=cfg.expert_samples, iterations=cfg.expert_iterations)
+    builder = FeatureBuilder(cfg.control_period)
+    steps = int(round(HORIZON / cfg.control_period))
+    rows: dict[str, list] = {"occupancy": [], "pedestrians": [], "heading": [], "coeffs": []}
+    outcomes: list[str] = []
+    driven = 0
+    obs, info = env.reset(seed=cfg.seed + shard)
+    for trial in range(cfg.trials_per_shard):
+        if trial:
+            keep = outcomes[-1] not in ("pedestrian_collision", "static_collision")
+            obs, info = env.reset(options={"keep_crowd": True} if keep else None)
+        expert.reset({"seed": cfg.seed * 7919 + shard * 101 + trial})
+        builder.reset()
+        feats, poses = [], [info["pose"].copy()]
+        while True:
+            f = builder(obs)
+            feats.append(f)
+            obs, _, terminated, truncated, info = env.step(expert.act(obs))
+            poses.append(info["pose"].copy())
+            if terminated or truncated:
+                break
+        outcomes.append(info["outcome"])
+        driven += len(feats)
+        poses = np.asarray(poses)
+        for k in window_starts(len(poses), steps, info["outcome"], cfg.control_period):
+            rows["occupancy"].append(np.packbits(feats[k].occupancy.reshape(-1)))
+            rows["pedestrians"].append(feats[k].pedestrians)
+            rows["heading"].append(feats[k].heading)
+            rows["coeffs"].append(fit_window(poses[k : k + steps + 1], cfg.control_period))
+    n = len(rows["coeffs"])
+    arrays = {
+        "occupancy": np.asarray(rows["occupancy"], np.uint8).reshape(n, -1),
+        "pedestrians": np.asarray(rows["pedestrians"], np.float32).reshape(n, 5, 10, 5),
+        "heading": np.asarray(rows["heading"], np.float32).reshape(n, -1),
+        "coeffs": np.asarray(rows["coeffs"], np.float32).reshape(n, 2, DEGREE + 1),
+    }
+    stats = {
+        "shard": shard,
+        "samples": n,
+        "steps": driven,
+        "trials": len(outcomes),
+        "successes": outcomes.count("success"),
+        "pedestrian_collisions": outcomes.count("pedestrian_collision"),
+        "static_collisions": outcomes.count("static_collision"),
+        "timeouts": outcomes.count("timeout"),
+    }
+    path = Path(cfg.out) / f"shard_{shard:05d}.npz"
+    tmp = path.with_name(path.name + ".tmp.npz")
+    np.savez_compressed(tmp, **arrays, stats=json.dumps(stats))
+    os.replace(tmp, path)
+    return stats
+
+
+def shard_stats(path: Path) -> dict:
+    with np.load(path) as data:
+        return json.loads(str(data["stats"]))
+
+
+def summarise(out: Path, settings: CollectSettings) -> dict:
+    stats = [shard_stats(p) for p in sorted(out.glob("shard_*.npz"))]
+    total = {k: sum(s[k] for s in stats) for k in stats[0] if k != "shard"} if stats else {}
+    trials = max(total.get("trials", 0), 1)
+    summary = {
+        "settings": asdict(settings),
+        "shards": len(stats),
+        **total,
+        "hours_driven": total.get("steps", 0) * settings.control_period / 3600.0,
+        "expert_success_rate": total.get("successes", 0) / trials,
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def collect(settings: CollectSettings) -> dict:
+    from tqdm import tqdm
+
+    out = Path(settings.out)
+    out.mkdir(parents=True, exist_ok=True)
+    todo = [i for i in range(settings.shards) if not (out / f"shard_{i:05d}.npz").exists()]
+    if todo:
+        with ProcessPoolExecutor(settings.workers) as pool:
+            jobs = [pool.submit(_collect_one_thread, settings, i) for i in todo]
+            bar = tqdm(as_completed(jobs), total=len(jobs), desc="expert shards", unit="shard")
+            for job in bar:
+                s = job.result()
+                bar.set_postfix(samples=s["samples"], success=f"{s['successes']}/{s['trials']}")
+    return summarise(out, settings)
+
+
+def _collect_one_thread(settings: CollectSettings, shard: int) -> dict:
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1):  # one shard per core
+        return collect_shard(settings, shard)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    for f in fields(CollectSettings):
+        flag = f"--{f.name.replace('_', '-')}"
+        parser.add_argument(flag, type=type(f.default), default=f.default)
+    settings = CollectSettings(**vars(parser.parse_args(argv)))
+    t0 = time.perf_counter()
+    summary = collect(settings)
+    summary.pop("settings")
+    print(json.dumps(summary, indent=2))
+    print(f"wall time {time.perf_counter() - t0:.0f} s")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,79 @@
+"""Expert shards -> in-memory arrays -> training batches (with the robot-frame mirror)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..features import MAP_SIZE
+
+
+@dataclass
+class ExpertData:
+    occupancy: np.ndarray  # (N, MAP_SIZE**2 / 8) uint8, bit-packed
+    pedestrians: np.ndarray  # (N, T, M, F) float32
+    heading: np.ndarray  # (N, 5) float32
+    coeffs: np.ndarray  # (N, 2, 11) float32, metres, robot frame
+    shard: np.ndarray  # (N,) int, shard of each sample
+
+    def __len__(self) -> int:
+        return len(self.coeffs)
+
+    def subset(self, idx: np.ndarray) -> ExpertData:
+        return ExpertData(*(getattr(self, k)[idx] for k in self.__dataclass_fields__))
+
+
+def load_shards(directory: str | Path) -> ExpertData:
+    paths = sorted(Path(directory).glob("shard_*.npz"))
+    if not paths:
+        raise FileNotFoundError(
+            f"no expert shards (shard_*.npz) in {directory}; collect them with "
+            "`python -m crowdnav_bench.planners.crowdsurfer.data.collect --out {directory}`"
+        )
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in ExpertData.__dataclass_fields__}
+    for path in paths:
+        with np.load(path) as data:
+            n = len(data["coeffs"])
+            for key in ("occupancy", "pedestrians", "heading", "coeffs"):
+                parts[key].append(data[key])
+        parts["shard"].append(np.full(n, int(path.stem.split("_")[1])))
+    return ExpertData(**{k: np.concatenate(v) for k, v in parts.items()})
+
+
+def split(data: ExpertData, val_every: int = 10) -> tuple[ExpertData, ExpertData]:
+    """Train / validation by whole shards (every ``val_every``-th), so that the strongly
+    correlated neighbouring windows of one drive never sit on both sides."""
+    val = data.shard % val_every == 0
+    return data.subset(np.flatnonzero(~val)), data.subset(np.flatnonzero(val))
+
+
+def mirror(occupancy, pedestrians, heading, coeffs):
+    """The same scene reflected across the robot's x axis (y -> -y): a second valid sample.
+
+    Unpacked occupancy (B, H, W) flips along its y (column) axis; pedestrian y, vy, heading
+    y and ω, and the trajectory's y coefficients change sign.
+    """
+    occupancy = occupancy[:, :, ::-1]
+    pedestrians = pedestrians.copy()
+    pedestrians[..., 1] *= -1.0
+    pedestrians[..., 3] *= -1.0
+    heading = heading.copy()
+    heading[:, 1] *= -1.0
+    heading[:, 4] *= -1.0
+    coeffs = coeffs.copy()
+    coeffs[:, 1] *= -1.0
+    return occupancy, pedestrians, heading, coeffs
+
+
+def batch_arrays(data: ExpertData, idx: np.ndarray, flip: np.ndarray | None = None):
+    """Unpacked float arrays of samples ``idx``; rows where ``flip`` is true are mirrored."""
+    occ = np.unpackbits(data.occupancy[idx], axis=1)[:, : MAP_SIZE * MAP_SIZE]
+    occ = occ.reshape(-1, MAP_SIZE, MAP_SIZE).astype(np.float32)
+    peds, heading, coeffs = data.pedestrians[idx], data.heading[idx], data.coeffs[idx]
+    if flip is not None and flip.any():
+        m = mirror(occ[flip], peds[flip], heading[flip], coeffs[flip])
+        occ, peds, heading, coeffs = occ.copy(), peds.copy(), heading.copy(), coeffs.copy()
+        occ[flip], peds[flip], heading[flip], coeffs[flip] = m
+    return occ, peds, heading, coeffs
