@@ -21,6 +21,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 from bench_priest import make_scene  # noqa: E402
+
 from crowdnav_bench.planners.crowdsurfer.planner import CrowdSurferPlanner  # noqa: E402
 from crowdnav_bench.planners.priest import downsample_scan  # noqa: E402
 

@@ -18,11 +18,11 @@ import time
 
 import numpy as np
 import torch
+
 from crowdnav_bench.baselines.drl_vo.network import NETWORKS
 from crowdnav_bench.baselines.drl_vo.planner import DrlVoPlanner
 from crowdnav_bench.baselines.drl_vo.preprocess import DrlVoPreprocessor, observation_space
 from crowdnav_bench.baselines.drl_vo.weights import DEFAULT_WEIGHTS, build_policy
-
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 
 

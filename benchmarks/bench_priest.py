@@ -20,6 +20,7 @@ import time  # noqa: E402
 
 import numba  # noqa: E402
 import numpy as np  # noqa: E402
+
 from crowdnav_bench.planners.priest import PriestPlanner, downsample_scan  # noqa: E402
 
 try:  # torch is not used by PRIEST, but if it is around it must not add threads either

@@ -10,10 +10,12 @@ import crowdnav_bench, crowdnav_bench.planners, crowdnav_bench.baselines, crowdn
 files = sorted(p.name for p in importlib.resources.files("crowdnav_bench.worlds").iterdir()
                if p.name.endswith(".yaml"))
 weights = importlib.resources.files("crowdnav_bench.baselines.drl_vo") / "weights" / "drl_vo.pt"
+surfer = importlib.resources.files("crowdnav_bench.planners.crowdsurfer") / "weights"
 print(json.dumps({
     "generic": [n for n in ("planners", "baselines", "worlds") if importlib.util.find_spec(n)],
     "worlds": files,
     "drl_vo_weights": weights.is_file(),
+    "crowdsurfer_weights": (surfer / "crowdsurfer.pt").is_file(),
 }))
 """
 
@@ -25,6 +27,7 @@ def test_imports_from_any_directory(tmp_path):
     found = json.loads(out.stdout)
     assert found["generic"] == []
     assert found["drl_vo_weights"]  # trained weights ship inside the wheel
+    assert found["crowdsurfer_weights"]
     assert found["worlds"] == sorted(
         f"{w}.yaml" for w in ("lobby", "cumberland", "freiburg", "autolab", "square", "hospital")
     )

@@ -30,8 +30,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from crowdnav_bench.baselines.classical.common import path_point
 from gymnasium import spaces
+
+from crowdnav_bench.baselines.classical.common import path_point
 
 
 @dataclass(frozen=True)

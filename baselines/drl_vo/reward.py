@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
+
 from crowdnav_bench.baselines.classical.common import path_point
 
 from .preprocess import PreprocessConfig, front_indices

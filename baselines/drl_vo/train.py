@@ -34,8 +34,8 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import torch
-from crowdnav_bench.baselines.classical import PurePursuitPlanner
 
+from crowdnav_bench.baselines.classical import PurePursuitPlanner
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 
 from .actions import ActionScaler, DrlVoAction

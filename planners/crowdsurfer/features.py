@@ -22,6 +22,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+
 from crowdnav_bench.planners.priest.planner import subgoal_and_reference
 
 MAP_RADIUS = 5.0  # m
@@ -48,7 +49,7 @@ def occupancy_map(scan: np.ndarray, fov: float = SCAN_FOV) -> np.ndarray:
     """Occupancy grid of the scan's end points within `MAP_RADIUS` (beams spread over ``fov``)."""
     scan = np.nan_to_num(np.asarray(scan, dtype=np.float64), nan=np.inf, posinf=np.inf)
     n = scan.size
-    angles = -fov / 2 + (np.arange(n) + 0.5) * (fov / max(n, 1))
+    angles = -fov / 2 + np.arange(n) * (fov / max(n, 1))  # the env's beam i, as PRIEST's
     x, y = scan * np.cos(angles), scan * np.sin(angles)
     grid = np.zeros((MAP_SIZE, MAP_SIZE), dtype=bool)
     ok = np.isfinite(scan) & (np.abs(x) < MAP_RADIUS) & (np.abs(y) < MAP_RADIUS)

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 import torch
+
 from crowdnav_bench.planners.priest import PriestPlanner
 
 from .features import FeatureBuilder, network_inputs

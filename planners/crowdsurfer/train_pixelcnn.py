@@ -8,8 +8,8 @@ trajectories to their L code indices with the VQ-VAE, and fit the PixelCNN's log
 position, conditioned on the perception vector, with cross-entropy. Validation (every 10th
 shard): cross-entropy, per-index accuracy, and the best-of-50 error of trajectories sampled
 autoregressively and decoded, against the expert's (what PRIEST gets to refine).
-Writes, under planners/crowdsurfer/: ``checkpoints/pixelcnn{tag}.pt`` (resumed from),
-``curves/pixelcnn{tag}.csv`` / ``.png`` and, at the end, the planner's weight file
+Writes, under ``--out-dir`` (default planners/crowdsurfer/): ``checkpoints/pixelcnn{tag}.pt``
+(resumed from), ``curves/pixelcnn{tag}.csv`` / ``.png`` and, at the end, the planner's weight file
 ``weights/crowdsurfer.pt`` (``--weights`` to put it elsewhere).
 """
 
@@ -32,6 +32,7 @@ from .weights import DEFAULT_WEIGHTS, save_weights
 @dataclass(frozen=True)
 class PixelcnnSettings:
     data: str = "data/crowdsurfer"
+    out_dir: str = str(HERE)  # holds checkpoints/ and curves/
     vqvae_tag: str = ""
     tag: str = ""
     weights: str = str(DEFAULT_WEIGHTS)
@@ -92,12 +93,15 @@ def evaluate(prior, perception, vqvae, val, s: PixelcnnSettings, P) -> dict[str,
 def main(argv: list[str] | None = None) -> None:
     s = parse_settings(PixelcnnSettings, argv, __doc__.split("\n")[0])
     torch.set_num_threads(s.threads)
-    vq_ckpt = torch.load(HERE / "checkpoints" / f"vqvae{s.vqvae_tag}.pt", weights_only=False)
+    vq_path = Path(s.out_dir) / "checkpoints" / f"vqvae{s.vqvae_tag}.pt"
+    if not vq_path.is_file():
+        raise SystemExit(f"no VQ-VAE checkpoint {vq_path}: run train_vqvae (step 1) first")
+    vq_ckpt = torch.load(vq_path, weights_only=False)  # our own checkpoint
     vqvae = TrajectoryVQVAE(**vq_ckpt["sizes"])
     vqvae.load_state_dict(vq_ckpt["model"])
     vqvae.eval().requires_grad_(False)
-    ckpt_path = HERE / "checkpoints" / f"pixelcnn{s.tag}.pt"
-    curve_csv = HERE / "curves" / f"pixelcnn{s.tag}.csv"
+    ckpt_path = Path(s.out_dir) / "checkpoints" / f"pixelcnn{s.tag}.pt"
+    curve_csv = Path(s.out_dir) / "curves" / f"pixelcnn{s.tag}.csv"
 
     train, val = split(load_shards(s.data))
     print(f"{len(train)} training and {len(val)} validation samples")

@@ -7,14 +7,15 @@ Reads the expert shards, holds out every 10th shard for validation, trains with 
 reconstruction loss (mean squared position error over PRIEST's 50 sample times) plus the
 codebook loss and beta times the commitment loss, mirrors half of every batch (y -> -y), and
 restarts codes that no training sample used in an epoch at randomly chosen encoder outputs.
-Writes, under planners/crowdsurfer/: ``checkpoints/vqvae{tag}.pt`` (model, optimizer, epoch,
-RNG state; resumed from), ``curves/vqvae{tag}.csv`` and ``.png``.
+Writes, under ``--out-dir`` (default planners/crowdsurfer/): ``checkpoints/vqvae{tag}.pt``
+(model, optimizer, epoch, RNG state; resumed from), ``curves/vqvae{tag}.csv`` and ``.png``.
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -28,6 +29,7 @@ from .training import HERE, Curve, parse_settings, perplexity, position_matrix, 
 @dataclass(frozen=True)
 class VqvaeSettings:
     data: str = "data/crowdsurfer"
+    out_dir: str = str(HERE)  # holds checkpoints/ and curves/
     tag: str = ""
     num_latents: int = 4
     code_dim: int = 4
@@ -80,8 +82,8 @@ def restart_dead_codes(model, used: torch.Tensor, coeffs: np.ndarray, rng) -> in
 def main(argv: list[str] | None = None) -> None:
     s = parse_settings(VqvaeSettings, argv, __doc__.split("\n")[0])
     torch.set_num_threads(s.threads)
-    ckpt_path = HERE / "checkpoints" / f"vqvae{s.tag}.pt"
-    curve_csv = HERE / "curves" / f"vqvae{s.tag}.csv"
+    ckpt_path = Path(s.out_dir) / "checkpoints" / f"vqvae{s.tag}.pt"
+    curve_csv = Path(s.out_dir) / "curves" / f"vqvae{s.tag}.csv"
 
     train, val = split(load_shards(s.data))
     print(f"{len(train)} training and {len(val)} validation samples")

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 import torch
+
 from crowdnav_bench.planners.priest.bernstein import make_basis
 
 from .data.dataset import ExpertData, batch_arrays

@@ -4,9 +4,9 @@ import dataclasses
 
 import numpy as np
 import pytest
-from crowdnav_bench.baselines.classical import DWAPlanner, PurePursuitPlanner, SocialForcePlanner
 from helpers import room
 
+from crowdnav_bench.baselines.classical import DWAPlanner, PurePursuitPlanner, SocialForcePlanner
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 from crowdnav_bench.world.schema import BoxObstacle, PedestrianGroup, Pose, Waypoint
 

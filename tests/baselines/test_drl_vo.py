@@ -39,7 +39,6 @@ from crowdnav_bench.baselines.drl_vo.weights import (  # noqa: E402
     load_policy,
     save_policy_weights,
 )
-
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv  # noqa: E402
 
 CFG = PreprocessConfig()

@@ -69,30 +69,46 @@ def window_starts(num_poses: int, steps: int, outcome: str | None, control_perio
     return range(0, max(last + 1, 0))
 
 
-def collect_shard(settings: CollectSettings, shard: int) -> dict:
-    from crowdnav_bench.planners.priest import PriestPlanner
-
+def make_env(cfg: CollectSettings):
     from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 
-    from ..features import FeatureBuilder
-
-    cfg = settings
-    env = CrowdNavEnv(
+    return CrowdNavEnv(
         world=cfg.world, num_pedestrians=cfg.peds, global_plan=True,
         control_period=cfg.control_period,
     )  # fmt: skip
-    expert = PriestPlanner(num_samples=cfg.expert_samples, iterations=cfg.expert_iterations)
+
+
+def make_expert(cfg: CollectSettings):
+    from crowdnav_bench.planners.priest import PriestPlanner
+
+    return PriestPlanner(num_samples=cfg.expert_samples, iterations=cfg.expert_iterations)
+
+
+def env_seed(cfg: CollectSettings, shard: int) -> int:
+    return cfg.seed + shard
+
+
+def expert_seed(cfg: CollectSettings, shard: int, trial: int) -> int:
+    return cfg.seed * 7919 + shard * 101 + trial
+
+
+def collect_shard(settings: CollectSettings, shard: int) -> dict:
+    from ..features import FeatureBuilder
+
+    cfg = settings
+    env = make_env(cfg)
+    expert = make_expert(cfg)
     builder = FeatureBuilder(cfg.control_period)
     steps = int(round(HORIZON / cfg.control_period))
     rows: dict[str, list] = {"occupancy": [], "pedestrians": [], "heading": [], "coeffs": []}
     outcomes: list[str] = []
     driven = 0
-    obs, info = env.reset(seed=cfg.seed + shard)
+    obs, info = env.reset(seed=env_seed(cfg, shard))
     for trial in range(cfg.trials_per_shard):
         if trial:
             keep = outcomes[-1] not in ("pedestrian_collision", "static_collision")
             obs, info = env.reset(options={"keep_crowd": True} if keep else None)
-        expert.reset({"seed": cfg.seed * 7919 + shard * 101 + trial})
+        expert.reset({"seed": expert_seed(cfg, shard, trial)})
         builder.reset()
         feats, poses = [], [info["pose"].copy()]
         while True:

@@ -30,7 +30,7 @@ def load_shards(directory: str | Path) -> ExpertData:
     if not paths:
         raise FileNotFoundError(
             f"no expert shards (shard_*.npz) in {directory}; collect them with "
-            "`python -m crowdnav_bench.planners.crowdsurfer.data.collect --out {directory}`"
+            f"`python -m crowdnav_bench.planners.crowdsurfer.data.collect --out {directory}`"
         )
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ExpertData.__dataclass_fields__}
     for path in paths:

@@ -1,0 +1,271 @@
+"""CrowdSurfer: model shapes and round trips, sampling, weights, preprocessing, training."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch
+
+from crowdnav_bench.planners.crowdsurfer import train_pixelcnn, train_vqvae
+from crowdnav_bench.planners.crowdsurfer.data import collect
+from crowdnav_bench.planners.crowdsurfer.data.dataset import load_shards, mirror
+from crowdnav_bench.planners.crowdsurfer.features import (
+    MAP_SIZE,
+    FeatureBuilder,
+    occupancy_map,
+)
+from crowdnav_bench.planners.crowdsurfer.models import (
+    ConditionalPixelCNN,
+    PerceptionNet,
+    TrajectoryVQVAE,
+)
+from crowdnav_bench.planners.crowdsurfer.planner import CrowdSurferPlanner
+from crowdnav_bench.planners.crowdsurfer.training import tensors
+from crowdnav_bench.planners.crowdsurfer.weights import (
+    CrowdSurferWeightsError,
+    load_models,
+    save_weights,
+)
+
+# A short expert run: few pedestrians, a small PRIEST budget, one trial per shard.
+TINY = collect.CollectSettings(
+    peds=4, shards=2, trials_per_shard=1, seed=7, workers=2, expert_samples=30,
+    expert_iterations=2,
+)  # fmt: skip
+
+
+def random_batch(b: int, seed: int = 0):
+    g = torch.Generator().manual_seed(seed)
+    occ = (torch.rand(b, 1, MAP_SIZE, MAP_SIZE, generator=g) > 0.97).float()
+    peds = torch.randn(b, 5, 10, 5, generator=g)
+    heading = torch.randn(b, 5, generator=g)
+    return occ, peds, heading
+
+
+def write_weights(path, num_latents: int = 4):
+    torch.manual_seed(0)
+    vq = TrajectoryVQVAE(num_latents=num_latents)
+    perception = PerceptionNet()
+    prior = ConditionalPixelCNN(num_latents=num_latents)
+    sizes = {"num_codes": 64, "num_latents": num_latents}
+    save_weights(
+        path,
+        vqvae={"sizes": {"num_latents": num_latents}, "state_dict": vq.state_dict()},
+        perception={"sizes": {}, "state_dict": perception.state_dict()},
+        prior={"sizes": sizes, "state_dict": prior.state_dict()},
+        meta={"note": "random", "score": np.float32(0.5)},
+    )
+    return vq, perception, prior
+
+
+@pytest.mark.parametrize("num_latents", [2, 4, 8])
+def test_vqvae_shapes_and_round_trip(num_latents):
+    vq = TrajectoryVQVAE(num_latents=num_latents).eval()
+    coeffs = torch.randn(6, 2, 11)
+    recon, idx, losses = vq(coeffs)
+    assert recon.shape == (6, 2, 11) and idx.shape == (6, num_latents) and losses.shape == (2,)
+    assert idx.min() >= 0 and idx.max() < 64
+    # Indices -> decoder gives exactly the reconstruction of the forward pass.
+    torch.testing.assert_close(vq.decode_indices(vq.code_indices(coeffs)), recon)
+    # A codebook vector quantises to itself.
+    codes = vq.quantizer.codebook.weight[:num_latents][None]
+    assert vq.quantizer.indices(codes).tolist() == [list(range(num_latents))]
+
+
+def test_perception_gives_one_vector_per_scene():
+    net = PerceptionNet(out=96).eval()
+    out = net(*random_batch(3))
+    assert out.shape == (3, 96) and torch.isfinite(out).all()
+    single = net(*(x[1:2] for x in random_batch(3)))
+    torch.testing.assert_close(single, out[1:2], rtol=1e-5, atol=1e-5)
+
+
+def test_pixelcnn_logits_at_i_see_only_earlier_indices():
+    torch.manual_seed(1)
+    prior = ConditionalPixelCNN(num_latents=6).eval()
+    idx, cond = torch.randint(0, 64, (3, 6)), torch.randn(3, 128)
+    logits = prior(idx, cond)
+    assert logits.shape == (3, 64, 6)
+    for i in range(6):
+        changed = idx.clone()
+        changed[:, i] = (changed[:, i] + 1) % 64
+        moved = (prior(changed, cond) - logits).abs().amax(dim=(0, 1)) > 1e-6
+        assert moved.tolist() == [j > i for j in range(6)]
+    other = prior(idx, torch.randn(3, 128))
+    assert (other - logits).abs().amax() > 1e-4  # the conditioning reaches every position
+
+
+def test_sampling_is_autoregressive_and_seeded():
+    torch.manual_seed(2)
+    prior = ConditionalPixelCNN(num_latents=5).eval()
+    cond = torch.randn(1, 128)
+    a = prior.sample(cond, 50, torch.Generator().manual_seed(3))
+    b = prior.sample(cond, 50, torch.Generator().manual_seed(3))
+    assert a.shape == (50, 5) and torch.equal(a, b)
+    assert len({tuple(r) for r in a.tolist()}) > 25  # untrained prior: near-uniform, diverse
+    # Near zero temperature sampling is greedy decoding, one position after the other.
+    greedy = torch.zeros(1, 5, dtype=torch.long)
+    for i in range(5):
+        greedy[0, i] = prior(greedy, cond)[0, :, i].argmax()
+    cold = prior.sample(cond, 4, torch.Generator().manual_seed(0), temperature=1e-6)
+    assert (cold == greedy).all()
+
+
+def test_mirror_reflects_a_scene_across_the_robot_axis():
+    occ = np.zeros((1, MAP_SIZE, MAP_SIZE), np.float32)
+    occ[0, 60, 70] = 1.0  # x = 1.05 m, y = 2.05 m
+    peds = np.zeros((1, 5, 10, 5), np.float32)
+    peds[0, -1, 0] = [2.0, 1.0, 0.5, -0.3, 1.0]
+    heading = np.array([[0.6, 0.8, 1.0, 0.5, 0.2]], np.float32)
+    coeffs = np.ones((1, 2, 11), np.float32)
+    occ2, peds2, heading2, coeffs2 = mirror(occ, peds, heading, coeffs)
+    assert occ2[0, 60, MAP_SIZE - 1 - 70] == 1.0 and occ2.sum() == 1.0
+    np.testing.assert_array_equal(peds2[0, -1, 0], np.float32([2.0, -1.0, 0.5, 0.3, 1.0]))
+    np.testing.assert_array_equal(heading2[0], np.array([0.6, -0.8, 1.0, 0.5, -0.2], np.float32))
+    np.testing.assert_array_equal(coeffs2[0, 1], -np.ones(11))
+
+
+def test_occupancy_map_puts_a_return_in_its_cell():
+    scan = np.full(1080, 30.0)
+    scan[540] = 2.05  # straight ahead
+    scan[720] = 3.0  # 45 degrees to the left: x = y = 2.12 m
+    grid = occupancy_map(scan)
+    assert grid.sum() == 2 and grid[70, 50] and grid[71, 71]
+
+
+def test_feature_history_moves_past_tracks_into_the_current_frame():
+    builder = FeatureBuilder(control_period=0.1)
+    obs = {"pedestrians": np.array([[3.0, 0.0, 0.0, 0.0]]), "pedestrians_mask": np.ones(1),
+           "velocity": np.array([1.0, 0.0]), "goal": np.array([5.0, 0.0])}  # fmt: skip
+    builder(obs)
+    # One period later the robot drove 0.1 m ahead: a standing pedestrian is 0.1 m nearer.
+    f = builder({**obs, "pedestrians": np.array([[2.9, 0.0, 0.0, 0.0]])})
+    np.testing.assert_allclose(f.pedestrians[-2:, 0, :2], [[2.9, 0.0], [2.9, 0.0]], atol=1e-6)
+    assert f.pedestrians[:3, :, 4].sum() == 0 and f.pedestrians[-2:, 0, 4].tolist() == [1, 1]
+    np.testing.assert_allclose(f.heading, [1.0, 0.0, 1.0, 1.0, 0.0])
+
+
+def test_weights_round_trip(tmp_path):
+    path = tmp_path / "w.pt"
+    vq, perception, prior = write_weights(path)
+    vq2, perception2, prior2, meta = load_models(path)
+    assert meta == {"note": "random", "score": 0.5}
+    for a, b in ((vq, vq2), (perception, perception2), (prior, prior2)):
+        for (ka, va), (kb, vb) in zip(a.state_dict().items(), b.state_dict().items(), strict=True):
+            assert ka == kb and torch.equal(va, vb)
+
+
+def test_missing_corrupt_and_mismatched_weights_give_clear_errors(tmp_path):
+    with pytest.raises(CrowdSurferWeightsError, match="not found.*train_vqvae"):
+        load_models(tmp_path / "absent.pt")
+    corrupt = tmp_path / "corrupt.pt"
+    corrupt.write_bytes(b"\x00not a torch file" * 10)
+    with pytest.raises(CrowdSurferWeightsError, match="corrupt.*train_pixelcnn"):
+        load_models(corrupt)
+    foreign = tmp_path / "foreign.pt"
+    torch.save({"weights": torch.zeros(3)}, foreign)
+    with pytest.raises(CrowdSurferWeightsError, match="not a CrowdSurfer weight file"):
+        load_models(foreign)
+    wrong = tmp_path / "wrong.pt"
+    write_weights(wrong)
+    payload = torch.load(wrong, weights_only=True)
+    payload["pixelcnn"]["sizes"]["channels"] = 32
+    torch.save(payload, wrong)
+    with pytest.raises(CrowdSurferWeightsError, match="does not fit"):
+        load_models(wrong)
+    with pytest.raises(CrowdSurferWeightsError, match="not found"):
+        CrowdSurferPlanner(weights=tmp_path / "absent.pt")
+
+
+def test_planner_is_seeded_and_reports_its_samples(tmp_path):
+    write_weights(tmp_path / "w.pt")
+    planner = CrowdSurferPlanner(weights=tmp_path / "w.pt")
+    scan = np.full(1080, 30.0)
+    scan[400:680] = 2.5
+    obs = {"scan": scan, "goal": np.array([6.0, 0.0]), "velocity": np.array([0.5, 0.0]),
+           "pedestrians": np.array([[2.0, 1.0, -0.5, 0.0]]),
+           "pedestrians_mask": np.ones(1)}  # fmt: skip
+    runs = []
+    for _ in range(2):
+        planner.reset({"seed": 11})
+        runs.append([planner.act(obs) for _ in range(3)])
+    np.testing.assert_array_equal(runs[0], runs[1])
+    v, w = runs[0][-1]
+    assert 0.0 <= v <= 1.0 and abs(w) <= 2.0
+    d = planner.debug
+    assert d["prior_samples"].shape == (50, 50, 2) and d["refined_samples"].shape == (50, 50, 2)
+    assert d["chosen"].shape == (50, 2)
+
+
+@pytest.fixture(scope="module")
+def tiny_data(tmp_path_factory):
+    out = tmp_path_factory.mktemp("expert")
+    summary = collect.collect(replace(TINY, out=str(out)))
+    return out, summary
+
+
+def test_collection_summary_and_resume(tiny_data):
+    out, summary = tiny_data
+    assert summary["shards"] == 2 and summary["trials"] == 2
+    assert summary["samples"] == len(load_shards(out).coeffs) > 0
+    assert 0.0 < summary["hours_driven"] and 0.0 <= summary["expert_success_rate"] <= 1.0
+    stamp = (out / "shard_00000.npz").stat().st_mtime_ns
+    assert collect.collect(replace(TINY, out=str(out))) == summary  # finished shards are kept
+    assert (out / "shard_00000.npz").stat().st_mtime_ns == stamp
+
+
+def test_preprocessing_identical_in_collection_and_planner(tiny_data, tmp_path):
+    """Replays shard 0's trial and captures what the planner feeds its perception net."""
+    out, _ = tiny_data
+    data = load_shards(out)
+    data = data.subset(np.flatnonzero(data.shard == 0))
+    write_weights(tmp_path / "w.pt")
+    planner = CrowdSurferPlanner(weights=tmp_path / "w.pt")
+    planner.reset({})
+    seen = []
+    planner.perception.register_forward_pre_hook(lambda _, args: seen.append(args))
+    cfg = replace(TINY, out=str(out))
+    env, expert = collect.make_env(cfg), collect.make_expert(cfg)
+    obs, _ = env.reset(seed=collect.env_seed(cfg, 0))
+    expert.reset({"seed": collect.expert_seed(cfg, 0, 0)})
+    for _ in range(len(data.coeffs)):
+        planner.condition(obs)
+        obs, *_ = env.step(expert.act(obs))
+    assert len(seen) == len(data.coeffs) > 100
+    for k, planner_inputs in enumerate(seen):
+        training_inputs = tensors(data, np.array([k]))[:3]
+        for a, b in zip(planner_inputs, training_inputs, strict=True):
+            assert torch.equal(a, b), k
+
+
+def test_tiny_training_run_end_to_end(tiny_data, tmp_path):
+    out, _ = tiny_data
+    common = ["--data", str(out), "--out-dir", str(tmp_path), "--threads", "1"]
+    train_vqvae.main([*common, "--epochs", "2", "--batch-size", "64"])
+    rows = (tmp_path / "curves" / "vqvae.csv").read_text().splitlines()
+    assert rows[0].startswith("epoch,") and len(rows) == 3
+    train_vqvae.main([*common, "--epochs", "3", "--batch-size", "64"])  # resumes for one more
+    assert len((tmp_path / "curves" / "vqvae.csv").read_text().splitlines()) == 4
+    weights = tmp_path / "cs.pt"
+    train_pixelcnn.main([*common, "--epochs", "1", "--val-scenes", "4", "--weights", str(weights)])
+    assert (tmp_path / "curves" / "pixelcnn.png").is_file()
+    planner = CrowdSurferPlanner(weights=weights)
+    assert planner.meta["train_samples"] > 0 and planner.meta["pixelcnn"]["epoch"] == 1
+    planner.reset({"seed": 0})
+    env = collect.make_env(replace(TINY, out=str(out)))
+    obs, _ = env.reset(seed=3)
+    v, w = planner.act(obs)
+    assert 0.0 <= v <= 1.0 and abs(w) <= 2.0
+
+
+def test_registered_lazily_without_importing_torch(tmp_path):
+    code = (
+        "import sys, crowdnav_bench; from crowdnav_bench.planning import discover, "
+        "available_planners; discover(); assert 'crowdsurfer' in available_planners(); "
+        "assert 'torch' not in sys.modules, 'torch imported by discovery'"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=tmp_path)
