@@ -11,8 +11,9 @@ from crowdnav_bench.planning import register_planner
 
 @register_planner("crowdsurfer")
 def make_planner(**settings):
-    """The ``crowdsurfer`` planner (settings: ``weights``, ``num_samples``, ``iterations``,
-    ``temperature``, ``warm_start``, ``threads``, ``seed``, PRIEST overrides)."""
+    """The ``crowdsurfer`` planner; settings in docs/crowdsurfer.md (``weights``,
+    ``num_samples``, ``iterations``, ``temperature``, ``autoregressive``, ``warm_start``,
+    ``threads``, ``seed``, and any PRIEST setting)."""
     from .planner import make_crowdsurfer
 
     return make_crowdsurfer(**settings)

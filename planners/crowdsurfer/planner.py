@@ -34,6 +34,7 @@ class CrowdSurferPlanner:
         num_samples: int = 50,
         iterations: int = 2,
         temperature: float = 1.0,
+        autoregressive: bool = True,
         warm_start: bool = True,
         threads: int | None = 1,
         seed: int = 0,
@@ -48,6 +49,7 @@ class CrowdSurferPlanner:
             torch.set_num_threads(int(threads))
         self.vqvae, self.perception, self.prior, self.meta = load_models(weights)
         self.num_samples, self.temperature = int(num_samples), float(temperature)
+        self.autoregressive = bool(autoregressive)
         self.use_warm_start = bool(warm_start)
         self.seed = int(seed)
         self.priest = PriestPlanner(
@@ -79,7 +81,9 @@ class CrowdSurferPlanner:
     @torch.inference_mode()
     def sample_indices(self, cond: torch.Tensor) -> torch.Tensor:
         """``num_samples`` code-index sequences (N, L), drawn autoregressively."""
-        return self.prior.sample(cond, self.num_samples, self.generator, self.temperature)
+        return self.prior.sample(
+            cond, self.num_samples, self.generator, self.temperature, self.autoregressive
+        )
 
     @torch.inference_mode()
     def decode(self, idx: torch.Tensor) -> np.ndarray:
@@ -103,7 +107,7 @@ class CrowdSurferPlanner:
             # (N, 50, 2) decoded prior, robot frame; with the warm start on, its last row
             # is the previous plan instead.
             "prior_samples": d["samples"],
-            "refined_samples": d["projected"],  # (N, 50, 2) after the last PRIEST iteration
+            "refined": d["projected"],  # (N, 50, 2) after the last PRIEST iteration
             "chosen": d["chosen"],  # (50, 2) the trajectory the command follows
             "costs": d["costs"],
             "subgoal": d["subgoal"],

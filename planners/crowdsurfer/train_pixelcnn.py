@@ -77,16 +77,20 @@ def evaluate(prior, perception, vqvae, val, s: PixelcnnSettings, P) -> dict[str,
     rng = np.random.default_rng(s.seed)
     scenes = rng.choice(len(val), size=min(s.val_scenes, len(val)), replace=False)
     gen = torch.Generator().manual_seed(s.seed)
-    best, drawn = [], []
+    best, best_independent, drawn = [], [], []
     for k in scenes:
         occ, peds, heading, coeffs = tensors(val, np.array([k]))
-        idx = prior.sample(perception(occ, peds, heading), s.val_best_of, gen)
+        cond = perception(occ, peds, heading)
+        for autoregressive, out in ((True, best), (False, best_independent)):
+            idx = prior.sample(cond, s.val_best_of, gen, autoregressive=autoregressive)
+            err = torch.linalg.norm((vqvae.decode_indices(idx) - coeffs) @ P.T, dim=1).mean(1)
+            out.append(float(err.min()))
         drawn.append(idx)
-        err = torch.linalg.norm((vqvae.decode_indices(idx) - coeffs) @ P.T, dim=1).mean(1)
-        best.append(float(err.min()))
     ppl, _ = perplexity(torch.cat(drawn), vqvae.num_codes)
+    n = s.val_best_of
     return {"val_ce": ce / batches, "val_acc": acc / batches,
-            f"val_best_of_{s.val_best_of}_ade": float(np.mean(best)),
+            f"val_best_of_{n}_ade": float(np.mean(best)),
+            f"val_best_of_{n}_ade_independent": float(np.mean(best_independent)),
             "sample_perplexity": ppl}  # fmt: skip
 
 
@@ -126,7 +130,8 @@ def main(argv: list[str] | None = None) -> None:
         torch.set_rng_state(ckpt["torch_rng"])
         print(f"resumed at epoch {epoch}")
     columns = ["epoch", "wall_s", "train_ce", "train_acc", "val_ce", "val_acc",
-               f"val_best_of_{s.val_best_of}_ade", "sample_perplexity"]  # fmt: skip
+               f"val_best_of_{s.val_best_of}_ade", f"val_best_of_{s.val_best_of}_ade_independent",
+               "sample_perplexity"]  # fmt: skip
     curve = Curve(curve_csv, columns, epoch)
 
     while epoch < s.epochs:
@@ -164,7 +169,9 @@ def main(argv: list[str] | None = None) -> None:
             curve_csv.with_suffix(".png"),
             [("cross-entropy", ["train_ce", "val_ce"]),
              ("index accuracy", ["train_acc", "val_acc"]),
-             ("best of 50 decoded samples (m)", [f"val_best_of_{s.val_best_of}_ade"])],
+             (f"best of {s.val_best_of} decoded samples, ADE (m)",
+              [f"val_best_of_{s.val_best_of}_ade",
+               f"val_best_of_{s.val_best_of}_ade_independent"])],
         )  # fmt: skip
 
     save_weights(

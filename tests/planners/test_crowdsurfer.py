@@ -113,6 +113,8 @@ def test_sampling_is_autoregressive_and_seeded():
         greedy[0, i] = prior(greedy, cond)[0, :, i].argmax()
     cold = prior.sample(cond, 4, torch.Generator().manual_seed(0), temperature=1e-6)
     assert (cold == greedy).all()
+    independent = prior.sample(cond, 50, torch.Generator().manual_seed(3), autoregressive=False)
+    assert independent.shape == (50, 5) and not torch.equal(independent, a)
 
 
 def test_mirror_reflects_a_scene_across_the_robot_axis():
@@ -197,7 +199,7 @@ def test_planner_is_seeded_and_reports_its_samples(tmp_path):
     v, w = runs[0][-1]
     assert 0.0 <= v <= 1.0 and abs(w) <= 2.0
     d = planner.debug
-    assert d["prior_samples"].shape == (50, 50, 2) and d["refined_samples"].shape == (50, 50, 2)
+    assert d["prior_samples"].shape == (50, 50, 2) and d["refined"].shape == (50, 50, 2)
     assert d["chosen"].shape == (50, 2)
 
 

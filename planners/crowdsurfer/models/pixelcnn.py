@@ -98,13 +98,22 @@ class ConditionalPixelCNN(nn.Module):
     @torch.no_grad()
     def sample(
         self, cond: torch.Tensor, num: int, generator: torch.Generator | None = None,
-        temperature: float = 1.0,
+        temperature: float = 1.0, autoregressive: bool = True,
     ) -> torch.Tensor:  # fmt: skip
         """``num`` index sequences (num, L) for one conditioning vector (1, C), drawn
-        autoregressively."""
+        autoregressively: L passes, each index given the ones drawn before it.
+
+        ``autoregressive=False`` is the public CrowdSurfer code's shortcut, kept to measure the
+        difference: one pass over an all-zero sequence, every index drawn independently from
+        its logits there.
+        """
         # The conditioning is the same for every sample and every pass: project it once.
         biases = [layer.cond(cond) for layer in self.layers]
         idx = torch.zeros(num, self.num_latents, dtype=torch.long, device=cond.device)
+        if not autoregressive:
+            probs = torch.softmax(self._logits(idx, biases) / temperature, dim=-1)
+            flat = torch.multinomial(probs.reshape(-1, self.num_codes), 1, generator=generator)
+            return flat.reshape(num, self.num_latents)
         for i in range(self.num_latents):
             # Causal layers: the logits at i need only the indices up to i.
             logits = self._logits(idx[:, : i + 1], biases)[:, i] / temperature
