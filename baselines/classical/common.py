@@ -62,10 +62,25 @@ class LidarGeometry:
 
 
 def tracked_pedestrians(obs: Mapping[str, np.ndarray]) -> np.ndarray:
-    """Valid pedestrian tracks [x, y, vx, vy] (robot frame), as float64."""
+    """Valid pedestrian tracks [x, y, vx, vy] (robot frame), as float64.
+
+    A row flagged valid but holding NaN or inf is a broken track; it is dropped, since one such
+    row would turn every force or cost that sums over the pedestrians into NaN.
+    """
     peds = np.asarray(obs["pedestrians"], dtype=np.float64)
-    mask = np.asarray(obs["pedestrians_mask"]) > 0.5
+    mask = (np.asarray(obs["pedestrians_mask"]) > 0.5) & np.isfinite(peds).all(axis=1)
     return peds[mask]
+
+
+def measured_velocity(obs: Mapping[str, np.ndarray], robot: Mapping[str, Any]) -> np.ndarray:
+    """The observed (v, omega) within the robot's limits; a non-finite reading counts as 0."""
+    v, w = np.nan_to_num(np.asarray(obs["velocity"], dtype=np.float64)[:2], posinf=0.0, neginf=0.0)
+    return np.array(
+        [
+            np.clip(v, robot["v_min"], robot["v_max"]),
+            np.clip(w, -robot["omega_max"], robot["omega_max"]),
+        ]
+    )
 
 
 def remove_pedestrian_hits(points: np.ndarray, peds: np.ndarray, radius: float) -> np.ndarray:

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .common import ClassicalPlanner, bearing, limit_command, path_point
+from .common import ClassicalPlanner, bearing, limit_command, measured_velocity, path_point
 
 
 @dataclass(frozen=True)
@@ -39,7 +39,7 @@ class PurePursuitPlanner(ClassicalPlanner):
 
     def act(self, obs: Mapping[str, np.ndarray]) -> np.ndarray:
         cfg, robot = self.config, self.robot
-        velocity = np.asarray(obs["velocity"], dtype=np.float64)
+        velocity = measured_velocity(obs, robot)
         lookahead = cfg.lookahead_min + cfg.lookahead_gain * max(float(velocity[0]), 0.0)
         target = path_point(obs, lookahead)
         heading = bearing(target)

@@ -21,6 +21,7 @@ from .common import (
     ClassicalPlanner,
     bearing,
     limit_command,
+    measured_velocity,
     path_point,
     remove_pedestrian_hits,
     tracked_pedestrians,
@@ -85,7 +86,7 @@ class SocialForcePlanner(ClassicalPlanner):
 
     def act(self, obs: Mapping[str, np.ndarray]) -> np.ndarray:
         cfg = self.config
-        v0, w0 = np.asarray(obs["velocity"], dtype=np.float64)[:2]
+        v0, w0 = measured_velocity(obs, self.robot)
         velocity = np.array([v0, 0.0])  # robot frame: the robot moves along its heading
         f = self.forces(obs, velocity)
         total = f["desired"] + f["pedestrians"] + f["obstacles"]

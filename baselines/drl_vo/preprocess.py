@@ -87,7 +87,10 @@ def scan_map(block: np.ndarray, cfg: PreprocessConfig) -> np.ndarray:
 def pedestrian_map(pedestrians: np.ndarray, mask: np.ndarray, cfg: PreprocessConfig) -> np.ndarray:
     """(2, map_cells, map_cells) normalised (vx, vy) of the tracked pedestrians ahead."""
     out = np.zeros((2, cfg.map_cells, cfg.map_cells), np.float32)
-    peds = np.asarray(pedestrians, np.float64)[np.asarray(mask) > 0.5]
+    peds = np.asarray(pedestrians, np.float64)
+    # A valid-flagged row with NaN or inf is a broken track: its NaN velocity would reach the
+    # network and make its action NaN. Drop it, as the classical planners do.
+    peds = peds[(np.asarray(mask) > 0.5) & np.isfinite(peds).all(axis=1)]
     if len(peds) == 0:
         return out
     half_width = cfg.map_cells * cfg.cell_size / 2.0

@@ -80,7 +80,10 @@ class CrowdNavEnv(gym.Env):
 
     ## Action Space
     ``Box([v_min, -omega_max], [v_max, omega_max])`` = ``[0, -2] .. [1, 2]``: commanded forward
-    speed (m/s) and turn rate (rad/s). Values outside are clipped; NaN or inf raise ValueError.
+    speed (m/s) and turn rate (rad/s). An action is any array-like holding exactly two numbers
+    (a ``(1, 2)`` batch of one is flattened). Finite values outside the box are clipped to it.
+    NaN or inf, or any other number of elements, raise ``ValueError`` (``InvalidCommandError``)
+    naming the bad action before anything moves: the env's state is then unchanged.
 
     ## Rewards
     ``progress * (distance gained toward the goal) + time`` each step, plus ``goal`` on arrival

@@ -84,6 +84,8 @@ class _UniqueKeyLoader(yaml.SafeLoader):
 def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode) -> dict:
     seen: set = set()
     for key_node, _ in node.value:
+        if key_node.tag == "tag:yaml.org,2002:merge":
+            continue  # `<<: *base` merges another mapping; SafeLoader flattens it below
         key = loader.construct_object(key_node)
         try:
             hash(key)
@@ -122,7 +124,13 @@ def load_world(path_or_name: str | os.PathLike[str]) -> World:
         path = builtin_world_path(path_or_name)
     else:
         path = Path(path_or_name)
-        if not path.is_file():
+        try:
+            is_file = path.is_file()
+        except OSError as exc:  # a name too long for the OS (YAML text passed as a path, say)
+            raise WorldFileError(
+                _SHORT.repr(str(path_or_name)), "", f"not a usable path: {exc.strerror or exc}"
+            ) from None
+        if not is_file:
             raise WorldFileError(
                 str(path_or_name),
                 "",

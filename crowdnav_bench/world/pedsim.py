@@ -32,7 +32,14 @@ from typing import Any
 import numpy as np
 
 from crowdnav_bench.world.geometry import StaticGeometry, signed_distance, wall_quads
-from crowdnav_bench.world.loader import ROBOT_RADIUS, WorldFileError, parse_world, reachable
+from crowdnav_bench.world.loader import (
+    MAX_EXTENT_SIDE,
+    MAX_MAGNITUDE,
+    ROBOT_RADIUS,
+    WorldFileError,
+    parse_world,
+    reachable,
+)
 from crowdnav_bench.world.schema import Extent, Point, Wall, World
 
 EXTENT_PAD = 0.5
@@ -82,6 +89,17 @@ def import_pedsim(
         ],  # fmt: skip
         "robot_start": list(robot_start),
     }
+    # The default route below rasterises the extent, so bound it before parse_world would.
+    for axis in ("x", "y"):
+        lo, hi = doc["extent"][axis]
+        if not hi - lo <= MAX_EXTENT_SIDE:  # also false for NaN from a robot_start argument
+            raise WorldFileError(
+                source,
+                "scenario",
+                f"coordinates span more than the {MAX_EXTENT_SIDE:g} m a world may have in {axis}"
+                f" (bounding box padded by {EXTENT_PAD} m)",
+                [lo, hi],
+            )
     if free_regions is None:
         xs = [c for s in segments for c in (s[0], s[2])] or [robot_start[0]]
         ys = [c for s in segments for c in (s[1], s[3])] or [robot_start[1]]
@@ -105,6 +123,8 @@ def _parse_xml(path: Path) -> ET.Element:
         root = ET.fromstring(raw)
     except ET.ParseError as exc:
         raise WorldFileError(str(path), "", f"not well-formed XML: {exc}") from None
+    except LookupError as exc:  # the XML declaration names an encoding Python does not know
+        raise WorldFileError(str(path), "", f"cannot decode XML: {exc}") from None
     if root.tag != "scenario":
         raise WorldFileError(str(path), root.tag, "root element must be <scenario>")
     return root
@@ -122,6 +142,10 @@ def _attr(el: ET.Element, where: str, key: str, source: str, default: float | No
         raise WorldFileError(source, f"{where}@{key}", "not a number", raw) from None
     if not math.isfinite(value):
         raise WorldFileError(source, f"{where}@{key}", "must be finite", raw)
+    if abs(value) > MAX_MAGNITUDE:
+        raise WorldFileError(
+            source, f"{where}@{key}", f"must be at most {MAX_MAGNITUDE:g} in magnitude", raw
+        )
     return value
 
 
