@@ -1,11 +1,14 @@
 """Planning latency of CrowdSurfer per control step on one CPU thread, stage by stage.
 
     python benchmarks/bench_crowdsurfer.py [--steps 100] [--samples 50] [--weights PATH]
+    python benchmarks/bench_crowdsurfer.py --latents 2,4,8     # sampling cost against L
 
 Scene: the PRIEST benchmark's corridor (100 static points after downsampling, 10 tracked
 pedestrians), a fresh random variant every step. Stages: features + perception net, the
 PixelCNN's autoregressive sampling of ``--samples`` index sequences, VQ-VAE decoding, and the 2
 PRIEST iterations from the decoded population. Prints median and p95 of each and of the total.
+``--latents`` instead times sampling + decoding alone for networks of the shipped sizes with L
+latent codes each (untrained: the cost does not depend on the weights).
 """
 
 from __future__ import annotations
@@ -22,6 +25,10 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 from bench_priest import make_scene  # noqa: E402
 
+from crowdnav_bench.planners.crowdsurfer.models import (  # noqa: E402
+    ConditionalPixelCNN,
+    TrajectoryVQVAE,
+)
 from crowdnav_bench.planners.crowdsurfer.planner import CrowdSurferPlanner  # noqa: E402
 from crowdnav_bench.planners.priest import downsample_scan  # noqa: E402
 
@@ -49,13 +56,37 @@ def measure(planner: CrowdSurferPlanner, steps: int, seed: int) -> dict[str, np.
     return {k: 1e3 * np.asarray(v) for k, v in times.items()}
 
 
+@torch.inference_mode()
+def sampling_cost(num_latents: int, samples: int, steps: int) -> np.ndarray:
+    prior, vqvae = ConditionalPixelCNN(num_latents=num_latents), TrajectoryVQVAE(num_latents)
+    prior.eval(), vqvae.eval()
+    gen = torch.Generator().manual_seed(0)
+    times = []
+    for k in range(steps + 3):
+        cond = torch.randn(1, 128, generator=gen)
+        t0 = time.perf_counter()
+        vqvae.decode_indices(prior.sample(cond, samples, gen))
+        if k >= 3:
+            times.append(time.perf_counter() - t0)
+    return 1e3 * np.asarray(times)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=100)
     parser.add_argument("--samples", type=int, default=50)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--weights", default=None, help="weight file (default: the shipped one)")
+    parser.add_argument("--latents", default=None, help="comma-separated L values to compare")
     args = parser.parse_args()
+    torch.set_num_threads(1)
+    if args.latents:
+        for num_latents in map(int, args.latents.split(",")):
+            ms = sampling_cost(num_latents, args.samples, args.steps)
+            med, p95 = np.median(ms), np.percentile(ms, 95)
+            print(f"L = {num_latents}: sampling + decoding {args.samples} samples: "
+                  f"median {med:6.2f} ms, p95 {p95:6.2f} ms")  # fmt: skip
+        return
     planner = CrowdSurferPlanner(weights=args.weights, num_samples=args.samples, threads=1)
     points = downsample_scan(make_scene(args.seed)["scan"])
     print(

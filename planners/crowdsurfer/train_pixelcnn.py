@@ -39,7 +39,7 @@ class PixelcnnSettings:
     cond_features: int = 128
     channels: int = 64
     layers: int = 5
-    epochs: int = 12
+    epochs: int = 20
     batch_size: int = 128
     lr: float = 1e-3
     weight_decay: float = 1e-5

@@ -1,7 +1,7 @@
 """Train CrowdSurfer's VQ-VAE on the expert trajectories (step 1 of 2; PixelCNN is step 2).
 
     python -m crowdnav_bench.planners.crowdsurfer.train_vqvae          # resumes if interrupted
-    python -m crowdnav_bench.planners.crowdsurfer.train_vqvae --num-latents 8 --tag L8
+    python -m crowdnav_bench.planners.crowdsurfer.train_vqvae --num-latents 8 --tag _L8
 
 Reads the expert shards, holds out every 10th shard for validation, trains with the trajectory
 reconstruction loss (mean squared position error over PRIEST's 50 sample times) plus the
@@ -31,7 +31,7 @@ class VqvaeSettings:
     data: str = "data/crowdsurfer"
     out_dir: str = str(HERE)  # holds checkpoints/ and curves/
     tag: str = ""
-    num_latents: int = 4
+    num_latents: int = 2
     code_dim: int = 4
     num_codes: int = 64
     hidden: int = 64

@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 
+from crowdnav_bench.eval.cli import main as eval_main
 from crowdnav_bench.planners.crowdsurfer import train_pixelcnn, train_vqvae
 from crowdnav_bench.planners.crowdsurfer.data import collect
 from crowdnav_bench.planners.crowdsurfer.data.dataset import load_shards, mirror
@@ -271,3 +274,24 @@ def test_registered_lazily_without_importing_torch(tmp_path):
         "assert 'torch' not in sys.modules, 'torch imported by discovery'"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=tmp_path)
+
+
+def test_shipped_prior_passes_an_obstacle_on_both_sides():
+    """The diversity figure's scene: the trained prior proposes both ways round the pillar."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
+    from crowdsurfer_diversity import scene, sides
+
+    planner = CrowdSurferPlanner(warm_start=False)
+    planner.reset({"seed": 0})
+    planner.act(scene())
+    left, right = sides(planner.debug["prior_samples"])
+    assert left >= 5 and right >= 5, (left, right)
+
+
+def test_eval_cli_runs_crowdsurfer_with_the_shipped_weights(tmp_path):
+    argv = ["--planner", "crowdsurfer", "--world", "lobby", "--peds", "5", "--goals", "2",
+            "--time-limit", "30", "--no-progress", "--out", str(tmp_path / "out")]  # fmt: skip
+    assert eval_main(argv) == 0
+    rows = [json.loads(line) for line in (tmp_path / "out" / "trials.jsonl").open()]
+    trials = [r for r in rows if r["type"] == "trial"]
+    assert len(trials) == 2 and all(r["outcome"] != "planner_error" for r in trials), trials

@@ -38,7 +38,7 @@ class CollectSettings:
     out: str = "data/crowdsurfer"
     world: str = "lobby"
     peds: int = 35
-    shards: int = 64
+    shards: int = 96
     trials_per_shard: int = 8
     seed: int = 1000
     workers: int = 2

@@ -58,7 +58,7 @@ class ConditionalPixelCNN(nn.Module):
     def __init__(
         self,
         num_codes: int = 64,
-        num_latents: int = 4,
+        num_latents: int = 2,
         cond_features: int = 128,
         channels: int = 64,
         layers: int = 5,

@@ -40,7 +40,7 @@ class VectorQuantizer(nn.Module):
 class TrajectoryVQVAE(nn.Module):
     def __init__(
         self,
-        num_latents: int = 4,
+        num_latents: int = 2,
         code_dim: int = 4,
         num_codes: int = 64,
         num_coeffs: int = 11,
