@@ -61,6 +61,9 @@ def main() -> None:
     parser.add_argument("--weights", default=None)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--pedestrian", action="store_true", help="add the oncoming pedestrian")
+    parser.add_argument(
+        "--independent", action="store_true", help="draw each index independently (public code)"
+    )
     args = parser.parse_args()
     import matplotlib
 
@@ -68,7 +71,9 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     # No warm start: every one of the 50 samples drawn is the learned prior's.
-    planner = CrowdSurferPlanner(weights=args.weights, warm_start=False)
+    planner = CrowdSurferPlanner(
+        weights=args.weights, warm_start=False, autoregressive=not args.independent
+    )
     planner.reset({"seed": args.seed})
     obs = scene(args.pedestrian)
     planner.act(obs)
