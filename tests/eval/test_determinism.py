@@ -52,7 +52,12 @@ def test_two_workers_give_the_same_trials_as_one(crowd_world, reference, tmp_pat
 def test_another_seed_gives_another_crowd(reference, planner):
     _, trials = reference
     by_seed = [
-        [r for r in trials if r["run_id"] == f"{planner}/crowd_room/p4/global/s{s}"] for s in (0, 1)
+        [
+            r
+            for r in trials
+            if r["run_id"].startswith(f"{planner}/") and r["run_id"].endswith(f"/s{s}")
+        ]
+        for s in (0, 1)
     ]
     assert len(by_seed[0]) == len(by_seed[1]) == 2
     assert by_seed[0] != by_seed[1]

@@ -27,7 +27,9 @@ def _room(inner_walls: list, unmapped: list | None = None) -> object:
             "walls": walls,
             "unmapped_obstacles": unmapped or [],
             "robot_start": [1, 3],
-            "route": [[9, 3], [1, 1]],
+            # On the start's side of every inner wall: the loader refuses walled-off goals,
+            # and these tests ask the planner about the far side themselves.
+            "route": [[2, 1], [1, 5]],
         }
     )
 
