@@ -16,6 +16,8 @@ print(json.dumps({
     "worlds": files,
     "drl_vo_weights": weights.is_file(),
     "crowdsurfer_weights": (surfer / "crowdsurfer.pt").is_file(),
+    "checksums": [(surfer / "crowdsurfer.pt.sha256").is_file(),
+                  (weights.parent / "drl_vo.pt.sha256").is_file()],
 }))
 """
 
@@ -28,6 +30,7 @@ def test_imports_from_any_directory(tmp_path):
     assert found["generic"] == []
     assert found["drl_vo_weights"]  # trained weights ship inside the wheel
     assert found["crowdsurfer_weights"]
+    assert found["checksums"] == [True, True]  # and the checksums the loaders check them by
     assert found["worlds"] == sorted(
         f"{w}.yaml" for w in ("lobby", "cumberland", "freiburg", "autolab", "square", "hospital")
     )

@@ -2,7 +2,8 @@
 
 The file is a plain ``torch.save`` of tensors and basic types (no pickled classes), so it loads
 with ``torch.load(..., weights_only=True)``; the policy is rebuilt from the network name stored
-in it and the state dict loaded strictly.
+in it and the state dict loaded strictly. Its SHA-256 is recorded beside it (``.sha256``) and
+checked before loading.
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ from typing import Any
 import numpy as np
 import torch
 from gymnasium import spaces
+
+from crowdnav_bench.artifacts import checksum_problem, record_checksum
 
 from .network import policy_kwargs
 from .preprocess import observation_space
@@ -40,6 +43,7 @@ def save_policy_weights(policy, path: str | os.PathLike, network: str, meta: dic
     tmp = path.with_suffix(".tmp")
     torch.save(payload, tmp)
     os.replace(tmp, path)  # a reader never sees half a file
+    record_checksum(path)
 
 
 def build_policy(network: str):
@@ -59,6 +63,9 @@ def load_policy(path: str | os.PathLike | None = None) -> tuple[Any, dict]:
     path = Path(path) if path is not None else DEFAULT_WEIGHTS
     if not path.is_file():
         raise DrlVoWeightsError(f"DRL-VO weight file {path} not found; {REGENERATE}")
+    problem = checksum_problem(path)
+    if problem:
+        raise DrlVoWeightsError(f"DRL-VO weight file {path}: {problem}; {REGENERATE}")
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice

@@ -2,6 +2,7 @@
 
 The file holds only tensors and basic types, so it loads with ``torch.load(...,
 weights_only=True)``; the networks are rebuilt from the sizes stored beside their state dicts.
+Its SHA-256 is recorded beside it (``crowdsurfer.pt.sha256``) and checked before loading.
 """
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ from pathlib import Path
 from typing import Any
 
 import torch
+
+from crowdnav_bench.artifacts import checksum_problem, record_checksum
 
 from .models import ConditionalPixelCNN, PerceptionNet, TrajectoryVQVAE
 from .training import save_atomic
@@ -40,6 +43,7 @@ def save_weights(path: Path, vqvae: dict, perception: dict, prior: dict, meta: d
         "meta": json.loads(json.dumps(meta, default=lambda x: x.item())),
     }
     save_atomic(payload, Path(path))
+    record_checksum(path)
 
 
 def _build(cls, part: dict) -> torch.nn.Module:
@@ -54,6 +58,9 @@ def load_models(
     path = Path(path) if path is not None else DEFAULT_WEIGHTS
     if not path.is_file():
         raise CrowdSurferWeightsError(f"CrowdSurfer weight file {path} not found; {REGENERATE}")
+    problem = checksum_problem(path)
+    if problem:
+        raise CrowdSurferWeightsError(f"CrowdSurfer weight file {path}: {problem}; {REGENERATE}")
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice

@@ -10,6 +10,7 @@ import pytest
 torch = pytest.importorskip("torch")
 pytest.importorskip("stable_baselines3")
 
+from crowdnav_bench.artifacts import record_checksum  # noqa: E402
 from crowdnav_bench.baselines.classical.common import DEFAULT_LIDAR, DEFAULT_ROBOT  # noqa: E402
 from crowdnav_bench.baselines.drl_vo.actions import ActionScaler  # noqa: E402
 from crowdnav_bench.baselines.drl_vo.network import DrlVoLight, DrlVoResNet  # noqa: E402
@@ -234,10 +235,14 @@ def test_missing_and_corrupt_weights_give_clear_errors(tmp_path):
         load_policy(tmp_path / "absent.pt")
     corrupt = tmp_path / "corrupt.pt"
     corrupt.write_bytes(b"\x00not a torch file" * 10)
+    with pytest.raises(DrlVoWeightsError, match="no recorded checksum.*drl_vo.train"):
+        load_policy(corrupt)
+    record_checksum(corrupt)  # past the checksum, torch itself refuses it
     with pytest.raises(DrlVoWeightsError, match="corrupt.*drl_vo.train"):
         load_policy(corrupt)
     foreign = tmp_path / "foreign.pt"
     torch.save({"weights": torch.zeros(3)}, foreign)
+    record_checksum(foreign)
     with pytest.raises(DrlVoWeightsError, match="not a DRL-VO weight file"):
         load_policy(foreign)
     wrong = tmp_path / "wrong.pt"

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import torch
 
+from crowdnav_bench.artifacts import record_checksum
 from crowdnav_bench.eval.cli import main as eval_main
 from crowdnav_bench.planners.crowdsurfer import train_pixelcnn, train_vqvae
 from crowdnav_bench.planners.crowdsurfer.data import collect
@@ -169,10 +170,14 @@ def test_missing_corrupt_and_mismatched_weights_give_clear_errors(tmp_path):
         load_models(tmp_path / "absent.pt")
     corrupt = tmp_path / "corrupt.pt"
     corrupt.write_bytes(b"\x00not a torch file" * 10)
+    with pytest.raises(CrowdSurferWeightsError, match="no recorded checksum.*train_pixelcnn"):
+        load_models(corrupt)
+    record_checksum(corrupt)  # past the checksum, torch itself refuses it
     with pytest.raises(CrowdSurferWeightsError, match="corrupt.*train_pixelcnn"):
         load_models(corrupt)
     foreign = tmp_path / "foreign.pt"
     torch.save({"weights": torch.zeros(3)}, foreign)
+    record_checksum(foreign)
     with pytest.raises(CrowdSurferWeightsError, match="not a CrowdSurfer weight file"):
         load_models(foreign)
     wrong = tmp_path / "wrong.pt"
@@ -180,6 +185,9 @@ def test_missing_corrupt_and_mismatched_weights_give_clear_errors(tmp_path):
     payload = torch.load(wrong, weights_only=True)
     payload["pixelcnn"]["sizes"]["channels"] = 32
     torch.save(payload, wrong)
+    with pytest.raises(CrowdSurferWeightsError, match="does not match its recorded checksum"):
+        load_models(wrong)
+    record_checksum(wrong)
     with pytest.raises(CrowdSurferWeightsError, match="does not fit"):
         load_models(wrong)
     with pytest.raises(CrowdSurferWeightsError, match="not found"):

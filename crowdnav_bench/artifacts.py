@@ -1,0 +1,73 @@
+"""Recorded checksums of loaded artefacts (trained weight files).
+
+Every weight file has a sidecar ``<name>.sha256`` holding its SHA-256 (``sha256sum`` format),
+written by the code that saves the weights. Loaders call `verify_checksum` before
+``torch.load``: a file that was truncated, corrupted or swapped since it was written is refused
+with a message naming the file, instead of loading silently or failing deep in torch.
+
+Record the checksum of a weight file copied in by hand with
+``python -m crowdnav_bench.artifacts PATH [PATH ...]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import os
+from pathlib import Path
+
+_CHUNK = 1 << 20
+
+
+def sha256_of(path: str | os.PathLike) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        while chunk := f.read(_CHUNK):
+            digest.update(chunk)
+    return digest.hexdigest()
+
+
+def checksum_path(path: str | os.PathLike) -> Path:
+    path = Path(path)
+    return path.with_name(path.name + ".sha256")
+
+
+def record_checksum(path: str | os.PathLike) -> Path:
+    """Write the sidecar of ``path`` (atomically) and return its path."""
+    side = checksum_path(path)
+    tmp = side.with_name(side.name + ".tmp")
+    tmp.write_text(f"{sha256_of(path)}  {Path(path).name}\n")
+    os.replace(tmp, side)
+    return side
+
+
+def checksum_problem(path: str | os.PathLike) -> str | None:
+    """Why ``path`` fails its recorded checksum, or None if it matches."""
+    side = checksum_path(path)
+    if not side.is_file():
+        return (
+            f"it has no recorded checksum ({side.name} is missing; record one with "
+            f"`python -m crowdnav_bench.artifacts {path}` if you trust the file)"
+        )
+    fields = side.read_text(errors="replace").split()
+    expected = fields[0].lower() if fields else ""
+    actual = sha256_of(path)
+    if expected != actual:
+        return (
+            f"it does not match its recorded checksum ({side.name} says {expected[:16] or '?'}..., "
+            f"the file hashes to {actual[:16]}...): truncated, corrupted or replaced"
+        )
+    return None
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description="record the SHA-256 sidecar of weight files")
+    parser.add_argument("paths", nargs="+")
+    for path in parser.parse_args(argv).paths:
+        if not Path(path).is_file():
+            raise SystemExit(f"{path}: no such file")
+        print(f"wrote {record_checksum(path)}")
+
+
+if __name__ == "__main__":
+    main()
