@@ -42,7 +42,6 @@ class Features:
     occupancy: np.ndarray  # (MAP_SIZE, MAP_SIZE) bool
     pedestrians: np.ndarray  # (HISTORY, NEAREST, PED_FEATURES) float32
     heading: np.ndarray  # (HEADING_FEATURES,) float32
-    subgoal: np.ndarray  # (2,) float64, robot frame (for PRIEST, not a network input)
 
 
 def occupancy_map(scan: np.ndarray, fov: float = SCAN_FOV) -> np.ndarray:
@@ -121,7 +120,7 @@ class FeatureBuilder:
              velocity[0], 0.5 * velocity[1]], dtype=np.float32,
         )  # fmt: skip
         scan = obs.get("scan", np.zeros(0))
-        return Features(occupancy_map(scan), peds, heading, subgoal)
+        return Features(occupancy_map(scan), peds, heading)
 
 
 def network_inputs(
