@@ -15,6 +15,7 @@ import argparse
 import hashlib
 import os
 from pathlib import Path
+from typing import Any
 
 _CHUNK = 1 << 20
 
@@ -58,6 +59,30 @@ def checksum_problem(path: str | os.PathLike) -> str | None:
             f"the file hashes to {actual[:16]}...): truncated, corrupted or replaced"
         )
     return None
+
+
+def load_weight_file(path: Path, what: str, error: type[Exception], advice: str) -> Any:
+    """The payload of a weight file, loaded the safe way: it must exist and match its recorded
+    checksum, then ``torch.load(..., weights_only=True)`` (tensors and basic types only).
+
+    Every failure raises ``error`` naming ``what`` ("DRL-VO", ...), the file and the problem,
+    followed by ``advice`` (how to regenerate the file).
+    """
+    import torch
+
+    if not path.is_file():
+        raise error(f"{what} weight file {path} not found; {advice}")
+    problem = checksum_problem(path)
+    if problem:
+        raise error(f"{what} weight file {path}: {problem}; {advice}")
+    try:
+        return torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice
+        first = str(exc).splitlines()[0] if str(exc) else ""
+        raise error(
+            f"{what} weight file {path} is corrupt or not a weight file "
+            f"({type(exc).__name__}: {first}); {advice}"
+        ) from exc
 
 
 def main(argv: list[str] | None = None) -> None:

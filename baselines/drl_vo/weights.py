@@ -16,7 +16,7 @@ import numpy as np
 import torch
 from gymnasium import spaces
 
-from crowdnav_bench.artifacts import checksum_problem, record_checksum
+from crowdnav_bench.artifacts import load_weight_file, record_checksum
 
 from .network import policy_kwargs
 from .preprocess import observation_space
@@ -61,18 +61,7 @@ def build_policy(network: str):
 def load_policy(path: str | os.PathLike | None = None) -> tuple[Any, dict]:
     """(policy in eval mode, metadata) from a weight file; clear errors if it cannot be used."""
     path = Path(path) if path is not None else DEFAULT_WEIGHTS
-    if not path.is_file():
-        raise DrlVoWeightsError(f"DRL-VO weight file {path} not found; {REGENERATE}")
-    problem = checksum_problem(path)
-    if problem:
-        raise DrlVoWeightsError(f"DRL-VO weight file {path}: {problem}; {REGENERATE}")
-    try:
-        payload = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice
-        raise DrlVoWeightsError(
-            f"DRL-VO weight file {path} is corrupt or not a weight file "
-            f"({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}); {REGENERATE}"
-        ) from exc
+    payload = load_weight_file(path, "DRL-VO", DrlVoWeightsError, REGENERATE)
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise DrlVoWeightsError(f"{path} is not a DRL-VO weight file ({FORMAT}); {REGENERATE}")
     try:

@@ -1,4 +1,4 @@
-"""Read and write world files (the project's own YAML schema, docs/worlds.md).
+"""Read world files (the project's own YAML schema, docs/worlds.md); writing is in `writer`.
 
 `load_world` turns a built-in world name or a file path into a validated `World`. Every problem
 raises one `WorldFileError` naming the file, the field path (``walls[3].points[1]``) and the bad
@@ -41,6 +41,9 @@ from crowdnav_bench.world.schema import (
     Waypoint,
     World,
 )
+
+# Writing lives in its own module; these names stay importable from here.
+from crowdnav_bench.world.writer import save_world, world_to_dict, world_to_yaml  # noqa: F401
 
 BUILTIN_WORLDS: tuple[str, ...] = (
     "lobby",
@@ -445,98 +448,3 @@ def reachable(geometry, extent: Extent, start: Point, points: np.ndarray) -> np.
     label = labels[nearest[0, rows, cols], nearest[1, rows, cols]]
     label = np.where(dist[rows, cols] * grid.resolution <= _SNAP, label, 0)
     return (label[1:] != 0) & (label[1:] == label[0])
-
-
-# ----------------------------------------------------------------------------- writing
-
-
-def _num(v: float) -> float | int:
-    """Short, exact-enough numbers in written files (1.0 -> 1, 0.30000000000000004 -> 0.3)."""
-    v = round(float(v), 6)
-    return int(v) if v.is_integer() else v
-
-
-def _pt(p: Any) -> list:
-    return [_num(v) for v in p]
-
-
-def _obstacle_dict(ob: Obstacle) -> dict:
-    if isinstance(ob, BoxObstacle):
-        return {"box": {"center": _pt(ob.center), "size": _pt(ob.size), "yaw": _num(ob.yaw)}}
-    return {"disc": {"center": _pt(ob.center), "radius": _num(ob.radius)}}
-
-
-def world_to_dict(world: World) -> dict:
-    """The world as a plain document in the file schema (inverse of `parse_world`)."""
-    thicknesses = [w.thickness for w in world.walls]
-    default = max(set(thicknesses), key=thicknesses.count) if thicknesses else 0.2
-    walls = []
-    for w in world.walls:
-        entry: dict[str, Any] = {"points": [_pt(p) for p in w.points]}
-        if w.thickness != default:
-            entry["thickness"] = _num(w.thickness)
-        walls.append(entry)
-    e = world.extent
-    return {
-        "name": world.name,
-        "description": world.description,
-        "extent": {"x": [_num(e.xmin), _num(e.xmax)], "y": [_num(e.ymin), _num(e.ymax)]},
-        "wall_thickness": _num(default),
-        "walls": walls,
-        "obstacles": [_obstacle_dict(o) for o in world.obstacles],
-        "unmapped_obstacles": [_obstacle_dict(o) for o in world.unmapped_obstacles],
-        "waypoints": {
-            wp.name: {"at": [_num(wp.x), _num(wp.y)], "radius": _num(wp.radius)}
-            for wp in world.waypoints
-        },
-        "groups": [
-            {
-                "spawn": _pt(g.spawn),
-                "spread": _pt(g.spread),
-                "weight": _num(g.weight),
-                "route": list(g.route),
-            }
-            for g in world.groups
-        ],
-        "robot_start": _pt((world.robot_start.x, world.robot_start.y, world.robot_start.yaw)),
-        "route": [_pt(p) for p in world.route],
-        "free_regions": [
-            {"x": [_num(g.xmin), _num(g.xmax)], "y": [_num(g.ymin), _num(g.ymax)]}
-            for g in world.free_regions
-        ],
-    }
-
-
-def _flow(value: Any) -> str:
-    # Scalars are dumped inside a one-item list: a bare scalar document would end in "...".
-    wrap = not isinstance(value, dict | list)
-    text = yaml.safe_dump(
-        [value] if wrap else value, default_flow_style=True, width=1 << 20, sort_keys=False
-    ).strip()
-    return text[1:-1] if wrap else text
-
-
-def world_to_yaml(world: World, header: str = "") -> str:
-    """YAML text in the file schema: one line per wall, obstacle, waypoint, group, goal.
-
-    `header` (may span lines) is written as a comment block at the top.
-    """
-    doc = world_to_dict(world)
-    lines = [f"# {line}".rstrip() for line in header.splitlines()]
-    for key, value in doc.items():
-        if isinstance(value, list) and any(isinstance(v, dict | list) for v in value):
-            lines.append(f"{key}:" if value else f"{key}: []")
-            lines += [f"  - {_flow(item)}" for item in value]
-        elif isinstance(value, dict) and key == "waypoints":
-            lines.append(f"{key}:" if value else f"{key}: {{}}")
-            lines += [f"  {_flow(name)}: {_flow(item)}" for name, item in value.items()]
-        else:
-            lines.append(f"{key}: {_flow(value)}")
-    return "\n".join(lines) + "\n"
-
-
-def save_world(world: World, path: str | os.PathLike[str], header: str = "") -> Path:
-    """Write `world` as a world file; loading it back gives an equal `World`."""
-    path = Path(path)
-    path.write_text(world_to_yaml(world, header), encoding="utf-8")
-    return path

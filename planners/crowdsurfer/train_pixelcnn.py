@@ -25,7 +25,16 @@ from torch.nn import functional as F
 
 from .data.dataset import load_shards, split
 from .models import ConditionalPixelCNN, PerceptionNet, TrajectoryVQVAE
-from .training import HERE, Curve, parse_settings, perplexity, position_matrix, save_atomic, tensors
+from .options import parse_settings
+from .training import (
+    HERE,
+    Curve,
+    output_paths,
+    perplexity,
+    position_matrix,
+    save_atomic,
+    tensors,
+)
 from .weights import DEFAULT_WEIGHTS, save_weights
 
 
@@ -97,15 +106,14 @@ def evaluate(prior, perception, vqvae, val, s: PixelcnnSettings, P) -> dict[str,
 def main(argv: list[str] | None = None) -> None:
     s = parse_settings(PixelcnnSettings, argv, __doc__.split("\n")[0])
     torch.set_num_threads(s.threads)
-    vq_path = Path(s.out_dir) / "checkpoints" / f"vqvae{s.vqvae_tag}.pt"
+    vq_path, _ = output_paths(s.out_dir, "vqvae", s.vqvae_tag)
     if not vq_path.is_file():
         raise SystemExit(f"no VQ-VAE checkpoint {vq_path}: run train_vqvae (step 1) first")
     vq_ckpt = torch.load(vq_path, weights_only=False)  # our own checkpoint
     vqvae = TrajectoryVQVAE(**vq_ckpt["sizes"])
     vqvae.load_state_dict(vq_ckpt["model"])
     vqvae.eval().requires_grad_(False)
-    ckpt_path = Path(s.out_dir) / "checkpoints" / f"pixelcnn{s.tag}.pt"
-    curve_csv = Path(s.out_dir) / "curves" / f"pixelcnn{s.tag}.csv"
+    ckpt_path, curve_csv = output_paths(s.out_dir, "pixelcnn", s.tag)
 
     train, val = split(load_shards(s.data))
     print(f"{len(train)} training and {len(val)} validation samples")

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass
-from pathlib import Path
 
 import numpy as np
 import torch
@@ -23,7 +22,8 @@ from torch.nn import functional as F
 
 from .data.dataset import load_shards, split
 from .models import TrajectoryVQVAE
-from .training import HERE, Curve, parse_settings, perplexity, position_matrix, save_atomic
+from .options import parse_settings
+from .training import HERE, Curve, output_paths, perplexity, position_matrix, save_atomic
 
 
 @dataclass(frozen=True)
@@ -82,8 +82,7 @@ def restart_dead_codes(model, used: torch.Tensor, coeffs: np.ndarray, rng) -> in
 def main(argv: list[str] | None = None) -> None:
     s = parse_settings(VqvaeSettings, argv, __doc__.split("\n")[0])
     torch.set_num_threads(s.threads)
-    ckpt_path = Path(s.out_dir) / "checkpoints" / f"vqvae{s.tag}.pt"
-    curve_csv = Path(s.out_dir) / "curves" / f"vqvae{s.tag}.csv"
+    ckpt_path, curve_csv = output_paths(s.out_dir, "vqvae", s.tag)
 
     train, val = split(load_shards(s.data))
     print(f"{len(train)} training and {len(val)} validation samples")

@@ -1,11 +1,9 @@
-"""What both CrowdSurfer training scripts share: settings parsing, curves, checkpoints."""
+"""What both CrowdSurfer training scripts share: tensors, output paths, curves, checkpoints."""
 
 from __future__ import annotations
 
-import argparse
 import csv
 import os
-from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -20,24 +18,10 @@ from .features import network_inputs
 HERE = Path(__file__).resolve().parent
 
 
-def parse_settings(cls, argv: list[str] | None, description: str):
-    """A dataclass of settings from ``--field-name value`` command-line options."""
-    parser = argparse.ArgumentParser(description=description)
-    for f in fields(cls):
-        kind = type(f.default)
-        if kind is bool:
-            parser.add_argument(f"--{f.name.replace('_', '-')}", type=_bool, default=f.default)
-        else:
-            parser.add_argument(f"--{f.name.replace('_', '-')}", type=kind, default=f.default)
-    return cls(**vars(parser.parse_args(argv)))
-
-
-def _bool(text: str) -> bool:
-    if text.lower() in ("1", "true", "yes"):
-        return True
-    if text.lower() in ("0", "false", "no"):
-        return False
-    raise argparse.ArgumentTypeError(f"expected true/false, got {text!r}")
+def output_paths(out_dir: str, name: str, tag: str) -> tuple[Path, Path]:
+    """Checkpoint ``checkpoints/{name}{tag}.pt`` and curve ``curves/{name}{tag}.csv``."""
+    return (Path(out_dir) / "checkpoints" / f"{name}{tag}.pt",
+            Path(out_dir) / "curves" / f"{name}{tag}.csv")  # fmt: skip
 
 
 def position_matrix() -> torch.Tensor:

@@ -14,7 +14,7 @@ from typing import Any
 
 import torch
 
-from crowdnav_bench.artifacts import checksum_problem, record_checksum
+from crowdnav_bench.artifacts import load_weight_file, record_checksum
 
 from .models import ConditionalPixelCNN, PerceptionNet, TrajectoryVQVAE
 from .training import save_atomic
@@ -56,19 +56,7 @@ def load_models(
     path: str | os.PathLike | None = None,
 ) -> tuple[TrajectoryVQVAE, PerceptionNet, ConditionalPixelCNN, dict[str, Any]]:
     path = Path(path) if path is not None else DEFAULT_WEIGHTS
-    if not path.is_file():
-        raise CrowdSurferWeightsError(f"CrowdSurfer weight file {path} not found; {REGENERATE}")
-    problem = checksum_problem(path)
-    if problem:
-        raise CrowdSurferWeightsError(f"CrowdSurfer weight file {path}: {problem}; {REGENERATE}")
-    try:
-        payload = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice
-        first = str(exc).splitlines()[0] if str(exc) else ""
-        raise CrowdSurferWeightsError(
-            f"CrowdSurfer weight file {path} is corrupt or not a weight file "
-            f"({type(exc).__name__}: {first}); {REGENERATE}"
-        ) from exc
+    payload = load_weight_file(path, "CrowdSurfer", CrowdSurferWeightsError, REGENERATE)
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise CrowdSurferWeightsError(
             f"{path} is not a CrowdSurfer weight file ({FORMAT}); {REGENERATE}"

@@ -419,6 +419,18 @@ def _mutated(draw, base: dict) -> dict:
     return doc
 
 
+def _loads_usable_or_names_the_file(load, path) -> None:
+    """``load(path)`` gives a usable world or a WorldFileError naming the file; nothing else."""
+    try:
+        world = load(path)
+    except WorldFileError as exc:
+        assert str(path) in str(exc)
+        event("rejected")
+        return
+    event("loaded")
+    _assert_usable(world)
+
+
 _PROPERTY = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
@@ -454,14 +466,7 @@ def test_mutated_file_text_loads_or_raises_world_file_error(tmp_path, at, how, c
     else:
         text = FIXTURE_TEXT[:at] + FIXTURE_TEXT[at + len(chars) :]
     path = _write(tmp_path, text, "mutant.yaml")
-    try:
-        world = load_world(path)
-    except WorldFileError as exc:
-        assert str(path) in str(exc)
-        event("rejected")
-        return
-    event("loaded")
-    _assert_usable(world)
+    _loads_usable_or_names_the_file(load_world, path)
 
 
 # ----------------------------------------------------------------------------- PEDSIM scenarios
@@ -535,11 +540,4 @@ def test_mutated_pedsim_scenarios_import_or_raise_world_file_error(tmp_path, dat
         text = text[: data.draw(st.integers(0, len(text)), label="at")]
     path = tmp_path / "mutant.xml"
     path.write_text(text)
-    try:
-        world = import_pedsim(path)
-    except WorldFileError as exc:
-        assert str(path) in str(exc)
-        event("rejected")
-        return
-    event("loaded")
-    _assert_usable(world)
+    _loads_usable_or_names_the_file(import_pedsim, path)

@@ -18,15 +18,16 @@ Shards run in parallel worker processes; ``summary.json`` totals what was collec
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+
+from ..options import parse_settings
 
 HORIZON = 5.0  # s of driven trajectory per sample
 COLLISION_MARGIN = 2.0  # s of driving before a collision that no sample may contain
@@ -194,11 +195,7 @@ def _collect_one_thread(settings: CollectSettings, shard: int) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    for f in fields(CollectSettings):
-        flag = f"--{f.name.replace('_', '-')}"
-        parser.add_argument(flag, type=type(f.default), default=f.default)
-    settings = CollectSettings(**vars(parser.parse_args(argv)))
+    settings = parse_settings(CollectSettings, argv, __doc__.split("\n")[0])
     t0 = time.perf_counter()
     summary = collect(settings)
     summary.pop("settings")
