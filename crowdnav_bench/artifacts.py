@@ -1,9 +1,10 @@
-"""Recorded checksums of loaded artefacts (trained weight files).
+"""Recorded checksums of loaded artefacts (trained weight files, training checkpoints).
 
-Every weight file has a sidecar ``<name>.sha256`` holding its SHA-256 (``sha256sum`` format),
-written by the code that saves the weights. Loaders call `verify_checksum` before
-``torch.load``: a file that was truncated, corrupted or swapped since it was written is refused
-with a message naming the file, instead of loading silently or failing deep in torch.
+Every weight file and training checkpoint has a sidecar ``<name>.sha256`` holding its SHA-256
+(``sha256sum`` format), written by the code that saves it. Loaders call `verify_artifact` (or
+`load_weight_file`, which also does the ``torch.load``) first: a file that was truncated,
+corrupted or swapped since it was written is refused with a message naming the file, instead
+of loading silently or failing deep in torch.
 
 Record the checksum of a weight file copied in by hand with
 ``python -m crowdnav_bench.artifacts PATH [PATH ...]``.
@@ -56,37 +57,51 @@ def checksum_problem(path: str | os.PathLike) -> str | None:
     if expected != actual:
         return (
             f"it does not match its recorded checksum ({side.name} says {expected[:16] or '?'}..., "
-            f"the file hashes to {actual[:16]}...): truncated, corrupted or replaced"
+            f"the file hashes to {actual[:16]}...): truncated, corrupted or replaced (if you "
+            f"trust it as it is, record it again with `python -m crowdnav_bench.artifacts {path}`)"
         )
     return None
 
 
-def load_weight_file(path: Path, what: str, error: type[Exception], advice: str) -> Any:
-    """The payload of a weight file, loaded the safe way: it must exist and match its recorded
-    checksum, then ``torch.load(..., weights_only=True)`` (tensors and basic types only).
+def verify_artifact(
+    path: Path, what: str, error: type[Exception], advice: str, kind: str = "weight file"
+) -> None:
+    """Raise ``error`` unless ``path`` exists and matches its recorded checksum.
 
-    Every failure raises ``error`` naming ``what`` ("DRL-VO", ...), the file and the problem,
-    followed by ``advice`` (how to regenerate the file).
+    The message names ``what`` ("DRL-VO", ...), ``kind``, the file and the problem, followed by
+    ``advice`` (how to regenerate the file).
+    """
+    if not path.is_file():
+        raise error(f"{what} {kind} {path} not found; {advice}")
+    problem = checksum_problem(path)
+    if problem:
+        raise error(f"{what} {kind} {path}: {problem}; {advice}")
+
+
+def load_weight_file(
+    path: Path, what: str, error: type[Exception], advice: str, kind: str = "weight file"
+) -> Any:
+    """The payload of a weight file, loaded the safe way: it must exist and match its recorded
+    checksum (`verify_artifact`), then ``torch.load(..., weights_only=True)`` (tensors and
+    basic types only). Every failure raises ``error`` as `verify_artifact` describes.
     """
     import torch
 
-    if not path.is_file():
-        raise error(f"{what} weight file {path} not found; {advice}")
-    problem = checksum_problem(path)
-    if problem:
-        raise error(f"{what} weight file {path}: {problem}; {advice}")
+    verify_artifact(path, what, error, advice, kind)
     try:
         return torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice
         first = str(exc).splitlines()[0] if str(exc) else ""
         raise error(
-            f"{what} weight file {path} is corrupt or not a weight file "
+            f"{what} {kind} {path} is corrupt or holds more than tensors and basic types "
             f"({type(exc).__name__}: {first}); {advice}"
         ) from exc
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description="record the SHA-256 sidecar of weight files")
+    parser = argparse.ArgumentParser(
+        description="record the SHA-256 sidecar of weight files and training checkpoints"
+    )
     parser.add_argument("paths", nargs="+")
     for path in parser.parse_args(argv).paths:
         if not Path(path).is_file():

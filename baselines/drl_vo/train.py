@@ -8,8 +8,10 @@ records the learning curve and checkpoints, resume. Run
     python -m crowdnav_bench.baselines.drl_vo.train --validate a.pt b.pt   # pick weights
 
 Files (under baselines/drl_vo/):
-* ``checkpoints/drl_vo_latest.zip`` - the full PPO model (policy, value, optimizer state);
-  ``checkpoints/state.json`` - timesteps, cumulative wall time, best success rate so far.
+* ``checkpoints/drl_vo_latest.zip`` - the full PPO model (policy, value, optimizer state), with
+  its SHA-256 in ``drl_vo_latest.zip.sha256``; ``checkpoints/state.json`` - timesteps,
+  cumulative wall time, best success rate so far. A resume checks the checksum and loads the zip
+  without unpickling anything (`load_checkpoint`).
 * ``checkpoints/drl_vo_best.pt`` - the policy of the best rolling training success rate.
 * ``weights/drl_vo.pt`` - the planner's weights: a candidate picked with ``--validate``.
 * ``learning_curve.csv`` / ``learning_curve.png`` - one row per PPO update.
@@ -28,6 +30,7 @@ import json
 import os
 import signal
 import time
+import zipfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -35,6 +38,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from crowdnav_bench.artifacts import record_checksum, verify_artifact
 from crowdnav_bench.baselines.classical import PurePursuitPlanner
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 
@@ -45,6 +49,7 @@ from .preprocess import (
     DrlVoPreprocessor,
     PreprocessConfig,
     compose_image,
+    observation_space,
     subgoal,
 )
 from .reward import DrlVoReward
@@ -75,7 +80,10 @@ class TrainSettings:
     n_steps: int = 1024  # per env; 2048 samples per update
     batch_size: int = 256
     n_epochs: int = 5
-    gamma: float = 0.99
+    # 0.99 (the public code's) for the first 782k steps. At 20 Hz that looks about 5 s ahead,
+    # and the dense progress terms of a fast approach outweighed the collision penalty, so the
+    # run continues at 0.995 (about 10 s).
+    gamma: float = 0.995
     gae_lambda: float = 0.95
     clip_range: float = 0.2
     ent_coef: float = 0.0
@@ -419,6 +427,7 @@ def save_checkpoint(model, state: dict, episodes: list, s: TrainSettings, starte
     tmp = files["checkpoint"].with_name("drl_vo_latest.tmp.zip")
     model.save(tmp)
     os.replace(tmp, files["checkpoint"])
+    record_checksum(files["checkpoint"])
     snapshot = {**state, "timesteps": model.num_timesteps,
                 "wall_s": round(state["wall_s"] + time.time() - started, 1),
                 "recent": [list(e) for e in episodes], "settings": asdict(s)}  # fmt: skip
@@ -430,9 +439,63 @@ def save_checkpoint(model, state: dict, episodes: list, s: TrainSettings, starte
 
 # ----------------------------------------------------------------------------- main
 RESUME_OVERRIDES = (
-    "learning_rate", "batch_size", "n_epochs", "gamma", "gae_lambda", "ent_coef", "vf_coef",
-    "max_grad_norm", "target_kl",
+    "learning_rate", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range", "ent_coef",
+    "vf_coef", "max_grad_norm", "target_kl",
 )  # fmt: skip
+RESTART = "if you do not trust it, delete it and state.json to train from scratch"
+
+
+class DrlVoCheckpointError(RuntimeError):
+    """The PPO checkpoint to resume from is unrecorded, altered or holds unexpected objects."""
+
+
+def check_checkpoint(path: Path) -> None:
+    """Refuse a checkpoint that is not the file this project's training wrote."""
+    verify_artifact(path, "DRL-VO", DrlVoCheckpointError, RESTART, "training checkpoint")
+
+
+def load_checkpoint(path: Path, state: dict, s: TrainSettings, env=None):
+    """PPO.load without unpickling: the checksum is checked, and every entry SB3 stores
+    cloudpickled in the zip's "data" is rebuilt here (``custom_objects`` entries are used
+    instead of deserialising); the .pth state dicts inside load with ``weights_only=True``.
+    Anything else pickled in there is refused. The settings' PPO hyperparameters override the
+    stored ones, so a tuned rerun resumes with them (n_steps stays: the rollout buffer's size
+    is part of the checkpoint's run).
+    """
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.policies import MultiInputActorCriticPolicy
+
+    check_checkpoint(path)
+    stored = state.get("settings", {})  # the network the checkpoint was trained with
+    rebuilt = {
+        "policy_class": MultiInputActorCriticPolicy,  # what "MultiInputPolicy" resolves to
+        "policy_kwargs": {**policy_kwargs(stored.get("network", s.network)),
+                          "log_std_init": stored.get("log_std_init", s.log_std_init)},
+        "observation_space": observation_space(),
+        "action_space": gym.spaces.Box(-1.0, 1.0, (2,), np.float32),  # DrlVoAction's
+        # As PPO.load(env=...) leaves them: the first rollout resets the envs and the buffers.
+        "_last_obs": None, "_last_episode_starts": None,
+        "ep_info_buffer": None, "ep_success_buffer": None,  # SB3's log only; ours: state.json
+        "rollout_buffer_class": None,  # chosen again from the spaces: DictRolloutBuffer
+        "lr_schedule": None,  # rebuilt from learning_rate by PPO's set-up
+        **{k: getattr(s, k) for k in RESUME_OVERRIDES},  # clip_range: rebuilt the same way
+    }  # fmt: skip
+    try:
+        with zipfile.ZipFile(path) as archive:
+            data = json.loads(archive.read("data"))
+    except (zipfile.BadZipFile, KeyError, ValueError) as exc:
+        raise DrlVoCheckpointError(
+            f"DRL-VO training checkpoint {path} is not a stable-baselines3 zip "
+            f"({type(exc).__name__}: {exc}); delete it and state.json to train from scratch"
+        ) from exc
+    pickled = {k for k, v in data.items() if isinstance(v, dict) and ":serialized:" in v}
+    if pickled - rebuilt.keys():
+        raise DrlVoCheckpointError(
+            f"DRL-VO training checkpoint {path} holds pickled entries this loader does not "
+            f"rebuild ({', '.join(sorted(pickled - rebuilt.keys()))}); it was not written by "
+            "this project's training (or by another stable-baselines3 version)"
+        )
+    return PPO.load(path, env=env, device="cpu", custom_objects=rebuilt)
 
 
 def train(s: TrainSettings) -> None:
@@ -443,6 +506,8 @@ def train(s: TrainSettings) -> None:
     files = paths(s)
     started = time.time()
     resume = files["checkpoint"].exists() and files["state"].exists()
+    if resume:
+        check_checkpoint(files["checkpoint"])  # before the env workers start
     state = json.loads(files["state"].read_text()) if resume else {}
     state.setdefault("wall_s", 0.0)
     state.setdefault("best_success", 0.0)
@@ -452,10 +517,7 @@ def train(s: TrainSettings) -> None:
     set_random_seed(seed)
     venv = make_vec_env(s, seed)
     if resume:
-        # The settings' PPO hyperparameters override the stored ones, so a tuned rerun resumes
-        # with them (n_steps stays: the rollout buffer's size is part of the checkpoint's run).
-        tuned = {k: getattr(s, k) for k in RESUME_OVERRIDES}
-        model = PPO.load(files["checkpoint"], env=venv, device="cpu", custom_objects=tuned)
+        model = load_checkpoint(files["checkpoint"], state, s, env=venv)
         truncate_curve(files["curve_csv"], model.num_timesteps)
         print(f"[resume] {model.num_timesteps} steps from {files['checkpoint']}", flush=True)
     else:

@@ -15,6 +15,8 @@ import sys
 from pathlib import Path
 from typing import Any, NoReturn
 
+from crowdnav_bench.eval.spec import DEFAULT_STEP_DEADLINE
+
 MAX_PEDS = 400  # far above the paper's 55; more cannot be spawned apart in any built-in world
 MAX_SEEDS = 10_000
 DEFAULTS: dict[str, Any] = {
@@ -27,6 +29,7 @@ DEFAULTS: dict[str, Any] = {
     "first_seed": 0,
     "goals": 20,
     "time_limit": None,
+    "step_deadline": DEFAULT_STEP_DEADLINE,
     "planner_option": {},
 }
 RESULT_OPTIONS = tuple(DEFAULTS)  # options that decide results; fixed for a resumed sweep
@@ -68,6 +71,9 @@ def build_parser() -> argparse.ArgumentParser:
     add(
         "--time-limit", type=float, help="seconds per trial (default: 60 + 3 x path length / v_max)"
     )
+    add("--step-deadline", type=float, metavar="SECONDS",
+        help=f"wall time one planner call may take before its trial fails as a planner error "
+        f"(default {DEFAULT_STEP_DEADLINE:g}; 0: no limit)")  # fmt: skip
     add("--planner-option", action="append", metavar="KEY=VALUE",
         help="planner setting (JSON value), repeatable; applies to every planner")  # fmt: skip
     add("--workers", type=int, default=1, help="parallel runs (default 1)")
@@ -94,7 +100,9 @@ def parse_options(args: argparse.Namespace) -> dict[str, Any]:
             raise UsageError(f"--peds takes whole numbers, got {args.peds[-1]!r}") from exc
     if args.world is not None:
         given["world"] = _split(args.world)
-    for name in ("global_plan", "changed_map", "seeds", "first_seed", "goals", "time_limit"):
+    names = ("global_plan", "changed_map", "seeds", "first_seed", "goals", "time_limit",
+             "step_deadline")  # fmt: skip
+    for name in names:
         if getattr(args, name) is not None:
             given[name] = getattr(args, name)
     if args.planner_option is not None:
@@ -131,6 +139,10 @@ def validate(options: dict[str, Any], workers: int) -> dict[str, Any]:
         raise UsageError(f"--first-seed must be >= 0, got {options['first_seed']}")
     if options["time_limit"] is not None and not 0 < options["time_limit"] < 1e6:
         raise UsageError(f"--time-limit must be positive seconds, got {options['time_limit']}")
+    if not 0 <= options["step_deadline"] < 1e6:
+        raise UsageError(
+            f"--step-deadline must be seconds >= 0 (0: no limit), got {options['step_deadline']}"
+        )
     if not 1 <= workers <= 1024:
         raise UsageError(f"--workers {workers} is out of range 1..1024")
     for planner in options["planner"]:
@@ -271,6 +283,7 @@ def _run(args, options: dict[str, Any], out: Path, stored: dict | None) -> int:
             options["planner"], options["world"], options["peds"], seeds,
             global_plan=options["global_plan"], changed_map=options["changed_map"],
             goals=options["goals"], time_limit=options["time_limit"],
+            step_deadline=options["step_deadline"] or None,
             planner_settings=options["planner_option"],
         )  # fmt: skip
         sweep = {"versions": versions(), "command": command_line(), "options": options,

@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import contextlib
 import multiprocessing as mp
+import multiprocessing.connection as mp_connection
+import pickle
 import queue as queue_module
 import tempfile
 import traceback
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 from crowdnav_bench.eval.spec import RunSpec
@@ -58,38 +59,91 @@ def run_inline(specs: Sequence[RunSpec], record: RecordPaths | None = None) -> I
 
 
 # --------------------------------------------------------------------------- process pool
-_QUEUE: Any = None
+_RUN_DONE = {"type": "_run_done"}  # worker -> driver: ready for the next run (never yielded)
 
 
-def _init_worker(q) -> None:
-    global _QUEUE
-    _QUEUE = q
+class _PoolWorker:
+    """One spawned worker process and its own pipe, holding at most one run at a time.
+
+    One pipe per worker, not a queue shared by all: a worker killed mid-write can only cut off
+    a message on its own pipe, and the driver knows exactly which run it held.
+    """
+
+    def __init__(self, ctx) -> None:
+        self.conn, child = ctx.Pipe()
+        # spawn, not fork: a forked child would inherit the driver's thread pools (numba,
+        # BLAS) and locks mid-state; a fresh interpreter per worker is the same everywhere.
+        self.process = ctx.Process(target=_worker_main, args=(child,), daemon=True)
+        self.process.start()
+        child.close()
+        self.spec: RunSpec | None = None
+
+    def assign(self, spec: RunSpec, record: RecordPaths | None) -> None:
+        self.spec = spec
+        self.conn.send((spec.to_dict(), (record or {}).get(spec.run_id)))
+
+    def stop(self) -> None:
+        with contextlib.suppress(OSError):
+            self.conn.send(None)
+        self.process.join(timeout=5)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join()
+        self.conn.close()
 
 
-def _pool_task(spec_dict: dict, record_to: str | None) -> None:
-    execute(spec_dict, _QUEUE.put, record_to)
+def _worker_main(conn) -> None:
+    while (task := conn.recv()) is not None:
+        spec_dict, record_to = task
+        execute(spec_dict, conn.send, record_to)
+        conn.send(_RUN_DONE)
 
 
 def run_pool(
     specs: Sequence[RunSpec], workers: int, record: RecordPaths | None = None
 ) -> Iterator[Event]:
-    """Runs spread over ``workers`` fresh (spawned) processes, records streamed back."""
-    # spawn, not fork: a forked child would inherit the driver's thread pools (numba, BLAS)
-    # and locks mid-state; a fresh interpreter per worker is the same everywhere.
+    """Runs spread over ``workers`` spawned processes, each record streamed back as it happens.
+
+    A worker process that dies (killed, out of memory) loses only the run it held: that run
+    becomes an error event, a fresh worker takes its place and the sweep goes on.
+    """
     ctx = mp.get_context("spawn")
-    q = ctx.Queue()
-    with ProcessPoolExecutor(
-        workers, mp_context=ctx, initializer=_init_worker, initargs=(q,)
-    ) as pool:
-        futures = {
-            pool.submit(_pool_task, s.to_dict(), (record or {}).get(s.run_id)): s for s in specs
-        }
-        yield from _drain(q.get, futures, lambda f: f.done(), _future_error)
+    todo = list(reversed(specs))
+    pool = [_PoolWorker(ctx) for _ in range(min(workers, len(specs)))]
+    try:
+        for worker in pool:
+            worker.assign(todo.pop(), record)
+        while any(w.spec is not None for w in pool):
+            busy = {w.conn: w for w in pool if w.spec is not None}
+            for conn in mp_connection.wait(list(busy), timeout=1.0):
+                worker = busy[conn]
+                try:
+                    event = conn.recv()
+                except (EOFError, OSError, pickle.UnpicklingError):
+                    yield _worker_died(worker)
+                    worker.stop()
+                    pool[pool.index(worker)] = worker = _PoolWorker(ctx)
+                    event = _RUN_DONE
+                if event != _RUN_DONE:
+                    yield event
+                    continue
+                worker.spec = None
+                if todo:
+                    worker.assign(todo.pop(), record)
+    finally:
+        for worker in pool:
+            worker.stop()
 
 
-def _future_error(future) -> str | None:
-    exc = future.exception()
-    return None if exc is None else f"{type(exc).__name__}: {exc}"
+def _worker_died(worker: _PoolWorker) -> Event:
+    worker.process.join(timeout=5)
+    code = worker.process.exitcode
+    how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit code {code}"
+    return {
+        "type": "error",
+        "run_id": worker.spec.run_id,
+        "message": f"the worker process running it died ({how})",
+    }
 
 
 def _drain(get, futures: dict, is_done, error_of) -> Iterator[Event]:

@@ -4,14 +4,17 @@ Trial i drives from where trial i-1 ended to route goal i. A trial succeeds when
 reports the goal reached (within the goal tolerance) before any collision and within the time
 limit. After a failure the robot is put at the goal it failed to reach, keeping its heading,
 and the next trial starts there; the crowd is never reset within a run. A planner that raises,
-or returns a command that is not two finite numbers, fails only the current trial
-(``planner_error``, the reason recorded).
+runs past the spec's per-call deadline (``step_deadline``), or returns a command that is not two
+finite numbers, fails only the current trial (``planner_error``, the reason recorded).
 """
 
 from __future__ import annotations
 
 import math
+import reprlib
+import signal
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Iterator
@@ -26,6 +29,44 @@ from crowdnav_bench.eval.spec import RunSpec
 
 class PlannerFailure(Exception):
     """The planner broke the interface; the message is the recorded reason."""
+
+
+class DeadlineExceeded(BaseException):
+    """A planner call ran past its deadline.
+
+    A BaseException, like KeyboardInterrupt, so that a planner's own ``except Exception``
+    cannot swallow the interruption and carry on hanging.
+    """
+
+
+@contextmanager
+def deadline(seconds: float | None, call: str):
+    """Interrupt the enclosed planner call after ``seconds`` of wall time.
+
+    A SIGALRM timer raises `DeadlineExceeded` in the running Python code, which also breaks
+    blocking sleeps and waits; native code that never returns to the interpreter (an endless
+    loop inside a compiled extension) is beyond its reach. Signals reach only the main thread,
+    so elsewhere (a run driven from another thread) the call is timed instead and judged when
+    it returns; `_run_trial` applies the same check to every call either way.
+    """
+    if not seconds or not hasattr(signal, "setitimer") or not _in_main_thread():
+        yield
+        return
+
+    def on_alarm(signum, frame):
+        raise DeadlineExceeded(f"{call} ran past the {seconds:g} s step deadline")
+
+    previous = signal.signal(signal.SIGALRM, on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _in_main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
 
 
 @contextmanager
@@ -100,7 +141,8 @@ def iter_run(spec: RunSpec, planner=None, recorder=None) -> Iterator[dict[str, A
                     obs, info = env.reset(options=options)
                 if recorder is not None:
                     recorder.trial_start(env, i)
-                record = run_trial(env, planner, obs, info, trial_seed(spec.seed, i), recorder)
+                seed = trial_seed(spec.seed, i)
+                record = run_trial(env, planner, obs, info, seed, spec.step_deadline, recorder)
                 record.update(type="trial", run_id=spec.run_id, trial=i)
                 if recorder is not None:
                     recorder.trial_end(i, record)
@@ -144,27 +186,28 @@ def wait_until_clear(env, spot: tuple[float, float, float]) -> float:
     return waited
 
 
-def run_trial(env, planner, obs, info, seed: int, recorder=None) -> dict[str, Any]:
+def run_trial(
+    env, planner, obs, info, seed: int, step_deadline: float | None = None, recorder=None
+) -> dict[str, Any]:
     meter = TrialMeter(info["pose"], env.goal, env.cfg.control_period)
-    record = _run_trial(env, planner, obs, meter, seed, recorder)
+    record = _run_trial(env, planner, obs, meter, seed, step_deadline, recorder)
     record["time_limit"] = float(env.time_limit)
     return record
 
 
-def _run_trial(env, planner, obs, meter: TrialMeter, seed: int, recorder=None) -> dict[str, Any]:
+def _run_trial(env, planner, obs, meter: TrialMeter, seed, step_deadline, recorder=None):
     try:
-        planner.reset({**env.env_info(), "seed": seed})
-    except Exception as exc:  # noqa: BLE001 - a broken planner fails its trial, not the run
-        return meter.record("planner_error", 0.0, f"reset raised {_reason(exc)}")
+        _call(planner.reset, {**env.env_info(), "seed": seed}, "reset", step_deadline)
+    except (Exception, DeadlineExceeded) as exc:  # noqa: BLE001 - fails its trial, not the run
+        return meter.record("planner_error", 0.0, _failure(exc, "reset"))
     while True:
         t0 = time.perf_counter()
         try:
-            action = planner.act(obs)
+            action = _call(planner.act, obs, "act", step_deadline)
             elapsed = time.perf_counter() - t0
             command = _valid_command(action)
-        except Exception as exc:  # noqa: BLE001
-            reason = str(exc) if isinstance(exc, PlannerFailure) else f"act raised {_reason(exc)}"
-            return meter.record("planner_error", env.trial_time, reason)
+        except (Exception, DeadlineExceeded) as exc:  # noqa: BLE001
+            return meter.record("planner_error", env.trial_time, _failure(exc, "act"))
         obs, _, terminated, truncated, info = env.step(command)
         meter.step(info["pose"], info["min_pedestrian_distance"], elapsed)
         if recorder is not None:
@@ -173,13 +216,38 @@ def _run_trial(env, planner, obs, meter: TrialMeter, seed: int, recorder=None) -
             return meter.record(info["outcome"], info["trial_time"], None)
 
 
+def _call(method, argument, name: str, seconds: float | None):
+    """``method(argument)`` under the step deadline; a late return is judged late too."""
+    t0 = time.perf_counter()
+    with deadline(seconds, name):
+        result = method(argument)
+    if seconds and time.perf_counter() - t0 > seconds:
+        raise DeadlineExceeded(f"{name} ran past the {seconds:g} s step deadline")
+    return result
+
+
+def _failure(exc: BaseException, call: str) -> str:
+    """The recorded reason of a planner_error."""
+    if isinstance(exc, PlannerFailure | DeadlineExceeded):
+        return str(exc)
+    return f"{call} raised {_reason(exc)}"
+
+
+NUMBER_KINDS = "iuf"  # numpy dtype kinds of a usable command: no strings, bools or objects
+
+
 def _valid_command(action) -> np.ndarray:
     try:
-        arr = np.asarray(action, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError) as exc:
-        raise PlannerFailure(f"act returned {action!r}, not (v, omega)") from exc
+        raw = np.asarray(action)
+    except (TypeError, ValueError) as exc:  # ragged sequences and the like
+        raise PlannerFailure(f"act returned {reprlib.repr(action)}, not (v, omega)") from exc
+    if raw.dtype.kind not in NUMBER_KINDS:
+        raise PlannerFailure(
+            f"act returned {reprlib.repr(action)} ({raw.dtype} values), not two numbers"
+        )
+    arr = raw.astype(np.float64).reshape(-1)
     if arr.shape != (2,):
-        raise PlannerFailure(f"act returned shape {arr.shape}, expected (v, omega)")
+        raise PlannerFailure(f"act returned shape {raw.shape}, expected (v, omega)")
     if not np.all(np.isfinite(arr)):
         raise PlannerFailure(f"act returned a non-finite command {arr.tolist()}")
     return arr

@@ -10,6 +10,10 @@ from typing import Any
 
 DEFAULT_GOALS = 20
 DEFAULT_GOAL_TOLERANCE = 0.5  # m, the paper's success radius
+# s of wall time one planner call (reset or act) may take before it fails its trial: far above
+# any planner's real cost (milliseconds), so only a hung planner meets it, and long enough for
+# a first call that loads weights or compiles code.
+DEFAULT_STEP_DEADLINE = 10.0
 
 
 @dataclass(frozen=True)
@@ -29,6 +33,7 @@ class RunSpec:
     goals: int = DEFAULT_GOALS
     goal_tolerance: float = DEFAULT_GOAL_TOLERANCE
     time_limit: float | None = None  # s per trial; None: the env's path-length rule
+    step_deadline: float | None = DEFAULT_STEP_DEADLINE  # s per planner call; None: no limit
     planner_settings: str = "{}"
     sim_overrides: str = "{}"  # JSON of SimConfig overrides (tests use small ones)
     extra: tuple[tuple[str, Any], ...] = field(default=())
@@ -83,6 +88,7 @@ def expand_sweep(
     planner_settings: Mapping[str, Any] | None = None,
     sim_overrides: Mapping[str, Any] | None = None,
     goal_tolerance: float = DEFAULT_GOAL_TOLERANCE,
+    step_deadline: float | None = DEFAULT_STEP_DEADLINE,
 ) -> list[RunSpec]:
     """Every run of a sweep in a fixed order (planner, world, crowd size, seed)."""
     settings = canonical_json(dict(planner_settings or {}))
@@ -98,6 +104,7 @@ def expand_sweep(
             goals=goals,
             goal_tolerance=goal_tolerance,
             time_limit=time_limit,
+            step_deadline=step_deadline,
             planner_settings=settings,
             sim_overrides=sim,
         )  # fmt: skip

@@ -34,9 +34,13 @@ class RobotState:
 def clip_command(cmd, cfg: RobotConfig) -> tuple[float, float]:
     """Validate a (v, omega) command and clip it to the robot's limits."""
     try:
-        arr = np.asarray(cmd, dtype=float).reshape(-1)
+        raw = np.asarray(cmd)
     except (TypeError, ValueError):
-        raise InvalidCommandError(f"command must be two numbers (v, omega), got {cmd!r}") from None
+        raw = np.asarray(None)
+    # Only numbers: numpy would also turn strings ("0.5") and bools into floats.
+    if raw.dtype.kind not in "iuf":
+        raise InvalidCommandError(f"command must be two numbers (v, omega), got {cmd!r}")
+    arr = raw.astype(float).reshape(-1)
     if arr.shape != (2,):
         raise InvalidCommandError(f"command must be (v, omega), got shape {np.shape(cmd)}")
     if not np.all(np.isfinite(arr)):

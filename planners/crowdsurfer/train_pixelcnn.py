@@ -9,7 +9,8 @@ position, conditioned on the perception vector, with cross-entropy. Validation (
 shard): cross-entropy, per-index accuracy, and the best-of-50 error of trajectories sampled
 autoregressively and decoded, against the expert's (what PRIEST gets to refine).
 Writes, under ``--out-dir`` (default planners/crowdsurfer/): ``checkpoints/pixelcnn{tag}.pt``
-(resumed from), ``curves/pixelcnn{tag}.csv`` / ``.png`` and, at the end, the planner's weight file
+(resumed from; both checkpoints are checked against their ``.sha256`` first),
+``curves/pixelcnn{tag}.csv`` / ``.png`` and, at the end, the planner's weight file
 ``weights/crowdsurfer.pt`` (``--weights`` to put it elsewhere).
 """
 
@@ -28,11 +29,13 @@ from .models import ConditionalPixelCNN, PerceptionNet, TrajectoryVQVAE
 from .options import parse_settings
 from .training import (
     HERE,
+    RESUME_ADVICE,
     Curve,
+    load_checkpoint,
     output_paths,
     perplexity,
     position_matrix,
-    save_atomic,
+    save_checkpoint,
     tensors,
 )
 from .weights import DEFAULT_WEIGHTS, save_weights
@@ -109,7 +112,7 @@ def main(argv: list[str] | None = None) -> None:
     vq_path, _ = output_paths(s.out_dir, "vqvae", s.vqvae_tag)
     if not vq_path.is_file():
         raise SystemExit(f"no VQ-VAE checkpoint {vq_path}: run train_vqvae (step 1) first")
-    vq_ckpt = torch.load(vq_path, weights_only=False)  # our own checkpoint
+    vq_ckpt = load_checkpoint(vq_path, "VQ-VAE", "rerun train_vqvae (step 1)")
     vqvae = TrajectoryVQVAE(**vq_ckpt["sizes"])
     vqvae.load_state_dict(vq_ckpt["model"])
     vqvae.eval().requires_grad_(False)
@@ -128,7 +131,7 @@ def main(argv: list[str] | None = None) -> None:
     schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, T_max=s.epochs)
     epoch, wall, row = 0, 0.0, {}
     if ckpt_path.exists():
-        ckpt = torch.load(ckpt_path, weights_only=False)  # our own checkpoint (RNG state)
+        ckpt = load_checkpoint(ckpt_path, "PixelCNN", RESUME_ADVICE)
         perception.load_state_dict(ckpt["perception"])
         prior.load_state_dict(ckpt["prior"])
         optimizer.load_state_dict(ckpt["optimizer"])
@@ -166,7 +169,7 @@ def main(argv: list[str] | None = None) -> None:
         curve.append(row)
         print(", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
                         for k, v in row.items()), flush=True)  # fmt: skip
-        save_atomic(
+        save_checkpoint(
             {"perception": perception.state_dict(), "prior": prior.state_dict(),
              "optimizer": optimizer.state_dict(), "schedule": schedule.state_dict(),
              "epoch": epoch, "wall": wall, "rng": rng.bit_generator.state,

@@ -8,7 +8,8 @@ reconstruction loss (mean squared position error over PRIEST's 50 sample times) 
 codebook loss and beta times the commitment loss, mirrors half of every batch (y -> -y), and
 restarts codes that no training sample used in an epoch at randomly chosen encoder outputs.
 Writes, under ``--out-dir`` (default planners/crowdsurfer/): ``checkpoints/vqvae{tag}.pt``
-(model, optimizer, epoch, RNG state; resumed from), ``curves/vqvae{tag}.csv`` and ``.png``.
+(model, optimizer, epoch, RNG state; resumed from, after its ``.sha256`` checksum is checked),
+``curves/vqvae{tag}.csv`` and ``.png``.
 """
 
 from __future__ import annotations
@@ -23,7 +24,16 @@ from torch.nn import functional as F
 from .data.dataset import load_shards, split
 from .models import TrajectoryVQVAE
 from .options import parse_settings
-from .training import HERE, Curve, output_paths, perplexity, position_matrix, save_atomic
+from .training import (
+    HERE,
+    RESUME_ADVICE,
+    Curve,
+    load_checkpoint,
+    output_paths,
+    perplexity,
+    position_matrix,
+    save_checkpoint,
+)
 
 
 @dataclass(frozen=True)
@@ -94,7 +104,7 @@ def main(argv: list[str] | None = None) -> None:
     optimizer = torch.optim.Adam(model.parameters(), lr=s.lr)
     epoch, wall = 0, 0.0
     if ckpt_path.exists():
-        ckpt = torch.load(ckpt_path, weights_only=False)  # our own checkpoint (RNG state)
+        ckpt = load_checkpoint(ckpt_path, "VQ-VAE", RESUME_ADVICE)
         model.load_state_dict(ckpt["model"])
         optimizer.load_state_dict(ckpt["optimizer"])
         epoch, wall = ckpt["epoch"], ckpt["wall"]
@@ -131,7 +141,7 @@ def main(argv: list[str] | None = None) -> None:
         curve.append(row)
         print(", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
                         for k, v in row.items()))  # fmt: skip
-        save_atomic(
+        save_checkpoint(
             {"model": model.state_dict(), "optimizer": optimizer.state_dict(), "epoch": epoch,
              "wall": wall, "rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state(),
              "sizes": sizes(s), "settings": asdict(s), "metrics": row},

@@ -1,4 +1,9 @@
-"""What both CrowdSurfer training scripts share: tensors, output paths, curves, checkpoints."""
+"""What both CrowdSurfer training scripts share: tensors, output paths, curves, checkpoints.
+
+Checkpoints hold only tensors and basic Python types (numbers, strings, lists, dicts; the RNG
+states as a ByteTensor and a dict of ints), so they load with ``torch.load(...,
+weights_only=True)``, and each has a ``.sha256`` sidecar that is checked before loading.
+"""
 
 from __future__ import annotations
 
@@ -10,6 +15,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from crowdnav_bench.artifacts import load_weight_file, record_checksum
 from crowdnav_bench.planners.priest.bernstein import make_basis
 
 from .data.dataset import ExpertData, batch_arrays
@@ -102,3 +108,56 @@ def save_atomic(payload: dict, path: Path) -> None:
     tmp = path.with_suffix(".tmp")
     torch.save(payload, tmp)
     os.replace(tmp, path)
+
+
+class CheckpointError(RuntimeError):
+    """A CrowdSurfer training checkpoint is missing, unrecorded, altered or unreadable."""
+
+
+RESUME_ADVICE = (
+    "delete it to train from scratch (a checkpoint of your own from before checkpoints held only "
+    "tensors and basic types: convert it once with "
+    "crowdnav_bench.planners.crowdsurfer.training.upgrade_checkpoint(PATH))"
+)
+
+
+def _plain(obj: Any, where: str) -> Any:
+    """``obj`` with numpy scalars as Python numbers, containers converted in place (a state
+    dict stays the OrderedDict it is); TypeError for anything weights_only could not load."""
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, dict):
+        for key, value in list(obj.items()):
+            obj[key] = _plain(value, f"{where}[{key!r}]")
+        return obj
+    if type(obj) in (list, tuple):
+        return type(obj)(_plain(v, f"{where}[{i}]") for i, v in enumerate(obj))
+    if isinstance(obj, torch.Tensor) or type(obj) in (bool, int, float, str, type(None)):
+        return obj
+    raise TypeError(f"{where} is a {type(obj).__name__}: a checkpoint holds tensors and basic "
+                    "types only, so that it loads with weights_only=True")  # fmt: skip
+
+
+def save_checkpoint(payload: dict, path: Path) -> None:
+    """Write a training checkpoint atomically, then its checksum sidecar."""
+    save_atomic(_plain(payload, "checkpoint"), path)
+    record_checksum(path)
+
+
+def load_checkpoint(path: Path, what: str, advice: str) -> dict:
+    """A checkpoint written by `save_checkpoint`: checksum verified, then loaded with
+    ``weights_only=True``; CheckpointError naming ``what`` and the file otherwise."""
+    payload = load_weight_file(path, f"CrowdSurfer {what}", CheckpointError, advice, "checkpoint")
+    if not isinstance(payload, dict) or "epoch" not in payload:
+        raise CheckpointError(f"{path} is not a CrowdSurfer {what} checkpoint; {advice}")
+    return payload
+
+
+def upgrade_checkpoint(path: Path) -> None:
+    """Re-save a checkpoint written before checkpoints were weights_only-loadable (numpy
+    scalars in its metrics, no sidecar) in the current form, with its sidecar.
+
+    This unpickles the file (``weights_only=False``): use it only on checkpoints you wrote.
+    """
+    payload = torch.load(path, map_location="cpu", weights_only=False)
+    save_checkpoint(payload, Path(path))

@@ -3,6 +3,7 @@
 import math
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -10,7 +11,7 @@ import pytest
 torch = pytest.importorskip("torch")
 pytest.importorskip("stable_baselines3")
 
-from crowdnav_bench.artifacts import record_checksum  # noqa: E402
+from crowdnav_bench.artifacts import checksum_problem, record_checksum  # noqa: E402
 from crowdnav_bench.baselines.classical.common import DEFAULT_LIDAR, DEFAULT_ROBOT  # noqa: E402
 from crowdnav_bench.baselines.drl_vo.actions import ActionScaler  # noqa: E402
 from crowdnav_bench.baselines.drl_vo.network import DrlVoLight, DrlVoResNet  # noqa: E402
@@ -33,7 +34,12 @@ from crowdnav_bench.baselines.drl_vo.reward import (  # noqa: E402
     rotation_reward,
     vo_heading,
 )
-from crowdnav_bench.baselines.drl_vo.train import TrainSettings, train  # noqa: E402
+from crowdnav_bench.baselines.drl_vo.train import (  # noqa: E402
+    DrlVoCheckpointError,
+    TrainSettings,
+    load_checkpoint,
+    train,
+)
 from crowdnav_bench.baselines.drl_vo.weights import (  # noqa: E402
     DrlVoWeightsError,
     build_policy,
@@ -204,9 +210,59 @@ def test_learn_smoke_checkpoints_and_resumes(tmp_path):
     assert rows[0].startswith("timesteps,") and len(rows) >= 2
     assert (tmp_path / "learning_curve.png").exists()
     train(tiny_settings(tmp_path, 384))  # resumes: one more rollout of 128 steps
-    from stable_baselines3 import PPO
+    assert checksum_problem(checkpoint) is None  # the sidecar follows every checkpoint
 
-    assert PPO.load(checkpoint, device="cpu").num_timesteps == 384
+
+def test_resume_loads_the_checkpoint_as_ppo_load_does_without_unpickling(tmp_path, monkeypatch):
+    import json
+
+    from stable_baselines3 import PPO
+    from stable_baselines3.common import save_util
+
+    s = tiny_settings(tmp_path, 128)
+    train(replace(s, bc_steps=0))
+    checkpoint = tmp_path / "checkpoints" / "drl_vo_latest.zip"
+    state = json.loads((tmp_path / "checkpoints" / "state.json").read_text())
+    reference = PPO.load(checkpoint, device="cpu")  # unpickles: our own file, in a test only
+
+    def refuse(*args):
+        raise AssertionError("the resume unpickled something")
+
+    monkeypatch.setattr(save_util.cloudpickle, "loads", refuse)
+    model = load_checkpoint(checkpoint, state, s)
+    assert model.num_timesteps == reference.num_timesteps == 128
+    exact = {"rtol": 0, "atol": 0}
+    torch.testing.assert_close(model.policy.state_dict(), reference.policy.state_dict(), **exact)
+    opt, ref_opt = model.policy.optimizer.state_dict(), reference.policy.optimizer.state_dict()
+    torch.testing.assert_close(opt["state"], ref_opt["state"], **exact)
+    assert opt["param_groups"] == ref_opt["param_groups"]
+    assert model.policy_kwargs == reference.policy_kwargs
+    assert type(model.policy) is type(reference.policy)
+    assert type(model.rollout_buffer) is type(reference.rollout_buffer)
+    assert model.observation_space == reference.observation_space
+    assert model.action_space == reference.action_space
+    for key in ("n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "ent_coef",
+                "vf_coef", "max_grad_norm", "target_kl", "_n_updates"):  # fmt: skip
+        assert getattr(model, key) == getattr(reference, key), key
+    for schedule in ("clip_range", "lr_schedule"):
+        assert getattr(model, schedule)(0.5) == getattr(reference, schedule)(0.5)
+
+
+def test_resume_refuses_an_unrecorded_or_altered_checkpoint(tmp_path):
+    s = tiny_settings(tmp_path, 256)
+    checkpoint = tmp_path / "checkpoints" / "drl_vo_latest.zip"
+    checkpoint.parent.mkdir()
+    checkpoint.write_bytes(b"PK\x03\x04 not really a zip" * 20)
+    (tmp_path / "checkpoints" / "state.json").write_text("{}")
+    with pytest.raises(DrlVoCheckpointError, match=f"{checkpoint}.*no recorded checksum"):
+        train(s)
+    record_checksum(checkpoint)
+    checkpoint.write_bytes(checkpoint.read_bytes()[:-1] + b"!")
+    with pytest.raises(DrlVoCheckpointError, match="does not match.*crowdnav_bench.artifacts"):
+        train(s)
+    record_checksum(checkpoint)  # recorded, but not a zip: refused before PPO.load
+    with pytest.raises(DrlVoCheckpointError, match="not a stable-baselines3 zip"):
+        load_checkpoint(checkpoint, {}, s)
 
 
 def test_weights_round_trip_and_deterministic_planner(tmp_path):

@@ -75,8 +75,11 @@ NOT_FINITE = [
     (np.nan, np.inf),
     np.array([np.nan, np.nan], dtype=np.float32),
 ]
-WRONG_SHAPE = [(), (1.0,), (0.5, 0.1, 0.0), np.zeros((2, 2)), np.zeros(0), 0.5, None]
-NOT_NUMBERS = ["fast", {"v": 1.0, "omega": 0.0}, [[1.0, 2.0], 3.0], (1 + 2j, 0.0)]
+WRONG_SHAPE = [(), (1.0,), (0.5, 0.1, 0.0), np.zeros((2, 2)), np.zeros(0), 0.5]
+NOT_NUMBERS = [
+    "fast", {"v": 1.0, "omega": 0.0}, [[1.0, 2.0], 3.0], (1 + 2j, 0.0), None,
+    ("0.5", "0.1"), np.array(["0.5", "0.1"]), (True, False),  # numpy would make these floats
+]  # fmt: skip
 
 
 @pytest.mark.parametrize("action", NOT_FINITE + WRONG_SHAPE + NOT_NUMBERS, ids=repr)

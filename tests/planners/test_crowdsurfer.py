@@ -28,7 +28,13 @@ from crowdnav_bench.planners.crowdsurfer.models import (
     TrajectoryVQVAE,
 )
 from crowdnav_bench.planners.crowdsurfer.planner import CrowdSurferPlanner
-from crowdnav_bench.planners.crowdsurfer.training import tensors
+from crowdnav_bench.planners.crowdsurfer.training import (
+    CheckpointError,
+    load_checkpoint,
+    save_checkpoint,
+    tensors,
+    upgrade_checkpoint,
+)
 from crowdnav_bench.planners.crowdsurfer.weights import (
     CrowdSurferWeightsError,
     load_models,
@@ -273,6 +279,95 @@ def test_tiny_training_run_end_to_end(tiny_data, tmp_path):
     obs, _ = env.reset(seed=3)
     v, w = planner.act(obs)
     assert 0.0 <= v <= 1.0 and abs(w) <= 2.0
+
+
+def interrupted_after(script, monkeypatch, epochs: int):
+    """Make ``script`` stop (as Ctrl-C would) right after saving its checkpoint of ``epochs``."""
+    save = script.save_checkpoint
+
+    def save_then_stop(payload, path):
+        save(payload, path)
+        if payload["epoch"] == epochs:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(script, "save_checkpoint", save_then_stop)
+
+
+def identical(a, b) -> bool:
+    if isinstance(a, torch.Tensor):
+        return isinstance(b, torch.Tensor) and a.dtype == b.dtype and torch.equal(a, b)
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(identical(a[k], b[k]) for k in a)
+    if isinstance(a, list | tuple):
+        return type(a) is type(b) and len(a) == len(b) and all(map(identical, a, b))
+    return type(a) is type(b) and a == b
+
+
+def same_run(a: Path, b: Path, name: str) -> None:
+    """Two training runs' checkpoints and curves agree in everything but wall time."""
+    ca, cb = (torch.load(d / "checkpoints" / f"{name}.pt", weights_only=True) for d in (a, b))
+    assert ca.keys() == cb.keys()
+    for key in ca.keys() - {"wall", "settings"}:
+        va, vb = ca[key], cb[key]
+        if key == "metrics":
+            va, vb = ({k: v for k, v in m.items() if k != "wall_s"} for m in (va, vb))
+        assert identical(va, vb), key
+    rows = [(d / "curves" / f"{name}.csv").read_text().splitlines() for d in (a, b)]
+    strip = [[",".join(r.split(",")[:1] + r.split(",")[2:]) for r in rs] for rs in rows]
+    assert len(rows[0]) > 2 and strip[0] == strip[1]  # wall_s is the second column
+
+
+def test_interrupted_training_resumes_exactly(tiny_data, tmp_path, monkeypatch):
+    out, _ = tiny_data
+    whole, parts = tmp_path / "whole", tmp_path / "parts"
+    vq = ["--data", str(out), "--threads", "1", "--epochs", "3", "--batch-size", "64"]
+    px = ["--data", str(out), "--threads", "1", "--epochs", "2", "--val-scenes", "4"]
+    train_vqvae.main([*vq, "--out-dir", str(whole)])
+    train_pixelcnn.main([*px, "--out-dir", str(whole), "--weights", str(whole / "w.pt")])
+    with monkeypatch.context() as m:
+        interrupted_after(train_vqvae, m, 1)
+        with pytest.raises(KeyboardInterrupt):
+            train_vqvae.main([*vq, "--out-dir", str(parts)])
+    train_vqvae.main([*vq, "--out-dir", str(parts)])
+    same_run(whole, parts, "vqvae")
+    with monkeypatch.context() as m:
+        interrupted_after(train_pixelcnn, m, 1)
+        with pytest.raises(KeyboardInterrupt):
+            train_pixelcnn.main([*px, "--out-dir", str(parts), "--weights", str(parts / "w.pt")])
+    train_pixelcnn.main([*px, "--out-dir", str(parts), "--weights", str(parts / "w.pt")])
+    same_run(whole, parts, "pixelcnn")
+
+
+def test_altered_or_unrecorded_checkpoints_are_refused(tiny_data, tmp_path):
+    out, _ = tiny_data
+    args = ["--data", str(out), "--out-dir", str(tmp_path), "--threads", "1", "--epochs", "1"]
+    train_vqvae.main(args)
+    ckpt = tmp_path / "checkpoints" / "vqvae.pt"
+    payload = load_checkpoint(ckpt, "VQ-VAE", "")  # weights_only=True
+    assert payload["epoch"] == 1 and type(payload["metrics"]["train_recon"]) is float
+    good = ckpt.read_bytes()
+    flipped = bytearray(good)
+    flipped[len(good) // 2] ^= 1
+    ckpt.write_bytes(bytes(flipped))
+    with pytest.raises(CheckpointError, match=f"{ckpt}.*does not match its recorded checksum"):
+        train_vqvae.main([*args[:-1], "2"])  # resuming
+    with pytest.raises(CheckpointError, match="VQ-VAE checkpoint.*does not match.*train_vqvae"):
+        train_pixelcnn.main(args)  # its frozen VQ-VAE
+    ckpt.write_bytes(good)
+    ckpt.with_name("vqvae.pt.sha256").unlink()
+    with pytest.raises(CheckpointError, match="no recorded checksum.*crowdnav_bench.artifacts"):
+        train_vqvae.main([*args[:-1], "2"])
+    # A checkpoint of the old form (numpy scalars need a pickled global): refused by torch's
+    # weights_only loader even with a recorded checksum, then converted once.
+    legacy = tmp_path / "legacy.pt"
+    torch.save({**payload, "metrics": {"val_ade": np.float64(0.25)}}, legacy)
+    record_checksum(legacy)
+    with pytest.raises(CheckpointError, match="corrupt or holds more than tensors"):
+        load_checkpoint(legacy, "VQ-VAE", "")
+    upgrade_checkpoint(legacy)
+    assert load_checkpoint(legacy, "VQ-VAE", "")["metrics"] == {"val_ade": 0.25}
+    with pytest.raises(TypeError, match=r"checkpoint\['metrics'\]\['x'\] is a ndarray"):
+        save_checkpoint({"epoch": 1, "metrics": {"x": np.zeros(2)}}, tmp_path / "bad.pt")
 
 
 def test_registered_lazily_without_importing_torch(tmp_path):

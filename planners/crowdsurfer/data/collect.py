@@ -152,7 +152,7 @@ def collect_shard(settings: CollectSettings, shard: int) -> dict:
 
 
 def shard_stats(path: Path) -> dict:
-    with np.load(path) as data:
+    with np.load(path, allow_pickle=False) as data:  # stats: a JSON string
         return json.loads(str(data["stats"]))
 
 

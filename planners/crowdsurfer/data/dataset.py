@@ -34,7 +34,7 @@ def load_shards(directory: str | Path) -> ExpertData:
         )
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ExpertData.__dataclass_fields__}
     for path in paths:
-        with np.load(path) as data:
+        with np.load(path, allow_pickle=False) as data:  # plain arrays only
             n = len(data["coeffs"])
             for key in ("occupancy", "pedestrians", "heading", "coeffs"):
                 parts[key].append(data[key])
