@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 
 EVAL_OUT := results/make_eval
 
-.PHONY: eval demo test lint format bench clean
+.PHONY: eval demo test lint format bench clean experiments
 
 $(STAMP): pyproject.toml setup.py constraints.txt
 	$(PY) -m venv $(VENV)
@@ -26,6 +26,13 @@ demo: $(STAMP)
 	$(BIN)/crowdnav-demo
 
 # Tests run against the installed (non-editable) package, from the repository root.
+# The paper's tables and figure, and the six-world sweep (experiments/); each script resumes
+# where it stopped, so an interrupted run continues. After new weights: EXPERIMENTS_FLAGS=--fresh.
+EXPERIMENTS := table3_ablation table2_changed_map table1_comparison all_worlds compute_time
+experiments: $(STAMP)
+	$(BIN)/pip install --quiet --no-deps --force-reinstall .
+	for e in $(EXPERIMENTS); do $(BIN)/python experiments/$$e.py --no-progress $(EXPERIMENTS_FLAGS) || exit 1; done
+
 test: $(STAMP)
 	$(BIN)/pip install --quiet --no-deps --force-reinstall .
 	$(BIN)/pytest -q -m "not slow"

@@ -1,0 +1,60 @@
+"""The committed experiment results are what the committed scripts give from the shipped weights.
+
+One stored run is rerun from scratch and must match its stored record bit for bit, and every
+committed table is rebuilt from the stored runs and must match the committed file. A change of
+weights, planner or simulator code that moves results therefore fails here until the
+experiments are rerun (`make experiments EXPERIMENTS_FLAGS=--fresh`).
+"""
+
+import importlib
+import json
+import shutil
+import sys
+from pathlib import Path
+
+import pytest
+
+from crowdnav_bench.eval import RunSpec, iter_run
+
+EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
+RESULTS = EXPERIMENTS / "results"
+# Tables whose figures come from the deterministic protocol (compute_time is wall-clock).
+DETERMINISTIC = ("table1_comparison", "table2_changed_map", "table3_ablation", "all_worlds")
+COMMITTED = [n for n in DETERMINISTIC if (RESULTS / f"{n}.md").exists()]
+
+
+def script(name):
+    sys.path.insert(0, str(EXPERIMENTS))
+    try:
+        return importlib.import_module(name)
+    finally:
+        sys.path.remove(str(EXPERIMENTS))
+
+
+def test_some_results_are_committed():
+    assert COMMITTED, "no experiment table is committed under experiments/results/"
+
+
+def test_one_stored_run_reruns_bit_for_bit():
+    """The cheapest committed cell: table 3's PRIEST at 2 iterations, seed 0 (about a minute)."""
+    summary = json.loads((RESULTS / "table3_ablation" / "priest_2_it" / "summary.json").read_text())
+    stored = next(r for r in summary["runs"] if r["spec"]["seed"] == 0)
+    run = list(iter_run(RunSpec.from_dict(stored["spec"])))[-1]
+    assert run["run_id"] == stored["run_id"]
+    assert run["metrics"] == stored["metrics"]
+
+
+@pytest.mark.parametrize("name", COMMITTED)
+def test_committed_tables_are_rebuilt_from_the_stored_runs(name, tmp_path, monkeypatch):
+    """With every run stored, the script runs nothing and rewrites its table identically."""
+    common = script("common")
+    copy = tmp_path / "results"
+    shutil.copytree(RESULTS, copy)
+    monkeypatch.setattr(common, "RESULTS", copy)
+    module = script(name)
+    module.main(["--no-progress"])
+    for suffix in (".md", ".csv"):
+        committed = (RESULTS / f"{name}{suffix}").read_text()
+        assert (copy / f"{name}{suffix}").read_text() == committed, f"{name}{suffix} is stale"
+    stored = json.loads((RESULTS / name / module.VARIANTS[0].slug / "sweep.json").read_text())
+    assert stored["runs"] == [s.to_dict() for s in module.GRID.specs(module.VARIANTS[0])]
