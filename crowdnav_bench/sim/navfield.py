@@ -110,13 +110,36 @@ def _descent(costs: np.ndarray, origin: np.ndarray, resolution: float, target):
         cell = free[np.argmin(((free - cell) ** 2).sum(1))]
     cumulative, _ = MCP_Geometric(costs).find_costs([tuple(cell)])
     finite = np.isfinite(cumulative)
-    # Walls and unreachable cells read as a high plateau, so gradients next to them point away.
+    vec = _upwind_descent(cumulative)
+    norm = np.linalg.norm(vec, axis=-1, keepdims=True)
+    # Walls and unreachable cells: a high plateau of distance, and no direction.
     plateau = (cumulative[finite].max() if finite.any() else 0.0) * 1.5 + 10.0
     filled = np.where(finite, cumulative, plateau)
-    gx, gy = np.gradient(filled)
-    vec = -np.stack([gx, gy], axis=-1)
-    norm = np.linalg.norm(vec, axis=-1, keepdims=True)
     return filled * resolution, np.where(norm > 1e-9, vec / np.maximum(norm, 1e-9), 0.0)
+
+
+def _upwind_descent(cumulative: np.ndarray) -> np.ndarray:
+    """Per cell, the negative gradient of the distance field taken toward the lower neighbour
+    on each axis, from finite neighbours only (zero on an axis where neither is lower).
+
+    Central differences across a wall mix in the wall's value: beside a wall they point away
+    from it rather than along the path, and in a passage two or three cells wide they point
+    across it, which left people pinned in gaps (found by scripts/soak.py).
+    """
+    padded = np.pad(cumulative, 1, constant_values=np.inf)
+    centre = padded[1:-1, 1:-1]
+    vec = np.zeros((*cumulative.shape, 2))
+    for axis, (lower, upper) in enumerate(
+        [(padded[:-2, 1:-1], padded[2:, 1:-1]), (padded[1:-1, :-2], padded[1:-1, 2:])]
+    ):
+        toward_upper = upper < lower
+        best = np.where(toward_upper, upper, lower)
+        # A tie (a ridge, or walls on both sides) gives this axis no preference.
+        downhill = np.isfinite(centre) & (best < centre) & (upper != lower)
+        with np.errstate(invalid="ignore"):  # inf - inf in wall cells, masked out
+            drop = np.where(downhill, centre - best, 0.0)
+        vec[..., axis] = np.where(toward_upper, drop, -drop)
+    return vec
 
 
 @numba.njit(cache=True)

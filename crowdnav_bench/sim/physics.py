@@ -61,7 +61,10 @@ class PhysicsWorld:
         self.contacts = Contacts()
         self.space.on_collision(ROBOT, PEDESTRIAN, pre_solve=self._touch_pedestrian)
         self.space.on_collision(ROBOT, STATIC, pre_solve=self._touch_static)
+        # Reused, never made per call: pymunk (7.4) never frees a Buffer's C arrays, so a new
+        # Buffer per crowd update leaked ~160 bytes each (~11 MB per simulated hour).
         self._buffer = pb.Buffer()
+        self._update = pb.Buffer()
         self._rows: np.ndarray | None = None  # batch row of [robot, ped 0, ped 1, ...]
 
     def _touch_pedestrian(self, arbiter, space, data) -> None:
@@ -116,9 +119,8 @@ class PhysicsWorld:
         table = np.zeros((self._num_rows, 2))
         table[self._rows[0]] = robot_velocity
         table[self._rows[1:]] = ped_velocity
-        update = pb.Buffer()
-        update.set_float_buf(table.tobytes())
-        pb.set_space_bodies(self.space, pb.BodyFields.VELOCITY, update)
+        self._update.set_float_buf(table.tobytes())
+        pb.set_space_bodies(self.space, pb.BodyFields.VELOCITY, self._update)
 
 
 @numba.njit(cache=True)
