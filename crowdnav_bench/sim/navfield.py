@@ -2,10 +2,11 @@
 
 PEDSIM steers every agent straight at its current waypoint and lets the obstacle force push it
 off walls. In multi-room worlds that leaves people pinned behind walls, so this benchmark adds a
-geodesic fallback: for each waypoint, a grid stores whether the waypoint is in line of sight of
-the cell and, for cells that cannot see it, the descent direction of the shortest-path distance
-to it (scikit-image's minimum-cost-path on the world's grid). In open space the behaviour is
-exactly PEDSIM's; behind a wall a pedestrian walks around it.
+geodesic fallback: for each waypoint, a grid stores whether a pedestrian at the cell can walk
+straight to the waypoint without touching a wall and, for cells where it cannot, the descent
+direction of the shortest-path distance to it (scikit-image's minimum-cost-path on the world's
+grid). In open space the behaviour is exactly PEDSIM's; behind a wall or a corner a pedestrian
+walks around it.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numba
 import numpy as np
 from skimage.graph import MCP_Geometric
 
+from crowdnav_bench.sim.physics import _point_segment, _segment_distance
 from crowdnav_bench.sim.social_force import EdgeGrid, _closest_static
 
 
@@ -25,7 +27,7 @@ class NavField:
     origin: np.ndarray  # (2,) corner of cell (0, 0)
     resolution: float
     targets: np.ndarray  # (W, 2) waypoint centres
-    visible: np.ndarray  # (W, nx, ny) bool: the waypoint is in line of sight of the cell centre
+    visible: np.ndarray  # (W, nx, ny) bool: a pedestrian at the cell centre can walk straight there
     direction: np.ndarray  # (W, nx, ny, 2) unit descent direction; zeros where undefined
     distance: np.ndarray  # (W, nx, ny) cost-weighted path length to the target, metres
 
@@ -67,6 +69,39 @@ def _line_of_sight(centres, target, edges):
     return out
 
 
+@numba.njit(cache=True)
+def _clear_walk(centres, target, edges, discs, clearance):
+    """For each centre, whether a disc of radius `clearance` can slide straight to `target`:
+    the segment keeps `clearance` from every static edge and disc.
+
+    A bare line of sight is not enough: a line that grazes a wall's corner sends the body into
+    it, the obstacle force pushes it back, and the pedestrian stays pinned there (found by
+    scripts/soak.py in Lobby).
+    """
+    out = np.ones(centres.shape[0], dtype=np.bool_)
+    tx, ty = target[0], target[1]
+    for k in range(centres.shape[0]):
+        px, py = centres[k, 0], centres[k, 1]
+        lo_x, hi_x = min(px, tx) - clearance, max(px, tx) + clearance
+        lo_y, hi_y = min(py, ty) - clearance, max(py, ty) + clearance
+        for e in range(edges.shape[0]):
+            ax, ay, bx, by = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
+            if max(ax, bx) < lo_x or min(ax, bx) > hi_x or max(ay, by) < lo_y or min(ay, by) > hi_y:
+                continue
+            if _segment_distance(px, py, tx, ty, ax, ay, bx, by) < clearance:
+                out[k] = False
+                break
+        if out[k]:
+            for d in range(discs.shape[0]):
+                if (
+                    _point_segment(discs[d, 0], discs[d, 1], px, py, tx, ty)
+                    < discs[d, 2] + clearance
+                ):
+                    out[k] = False
+                    break
+    return out
+
+
 def build_navfield(
     grid: EdgeGrid,
     bounds: tuple[float, float, float, float],
@@ -93,7 +128,8 @@ def build_navfield(
     direction = np.zeros((len(targets), nx, ny, 2))
     distance = np.zeros((len(targets), nx, ny))
     for w, target in enumerate(targets):
-        visible[w] = _line_of_sight(centres, target, grid.edges).reshape(nx, ny)
+        walk = _clear_walk(centres, target, grid.edges, grid.discs, clearance)
+        visible[w] = walk.reshape(nx, ny)
         distance[w], direction[w] = _descent(costs, origin, resolution, target)
     return NavField(origin, resolution, targets, visible, direction, distance)
 
