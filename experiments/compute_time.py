@@ -62,9 +62,10 @@ def main(argv=None) -> str:
         for label, t in times.items()
     ]  # fmt: skip
     notes = (
-        "Wall time of each `act` call as the evaluator records it (one thread, this machine); "
-        "the first call of a run includes loading weights. Picture: compute_time.png. The "
-        "paper reports DRL-VO at 22 ms per step."
+        "Wall time of each `act` call as the evaluator records it (one thread, this machine; "
+        "planners are built, weights loaded, before the first step). PRIEST runs its defaults "
+        "(110 samples × 10 iterations), CrowdSurfer 50 samples and 2 PRIEST iterations. "
+        "Picture: compute_time.png. The paper reports DRL-VO at 22 ms per step."
     )
     return write_table(NAME, "Per-step planning time", rows, notes)
 
