@@ -195,8 +195,11 @@ def test_both_networks_give_256_features(cls):
 
 # ----------------------------------------------------------------------------- training, weights
 def tiny_settings(tmp_path, total: int) -> TrainSettings:
+    # A 4 s limit ends every episode within a rollout, so each update writes a curve row
+    # whatever the crowd does.
     return TrainSettings(
-        num_pedestrians=5, max_goal_distance=8.0, num_envs=1, n_steps=128, batch_size=64,
+        num_pedestrians=5, max_goal_distance=8.0, time_limit=4.0, num_envs=1, n_steps=128,
+        batch_size=64,
         n_epochs=1, bc_steps=128, bc_epochs=1, bc_batch=64, total_timesteps=total,
         curve_window=1, torch_threads=1, out_dir=str(tmp_path),
     )  # fmt: skip
