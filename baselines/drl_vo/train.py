@@ -11,7 +11,7 @@ Files (under baselines/drl_vo/):
 * ``checkpoints/drl_vo_latest.zip`` - the full PPO model (policy, value, optimizer state), with
   its SHA-256 in ``drl_vo_latest.zip.sha256``; ``checkpoints/state.json`` - timesteps,
   cumulative wall time, best success rate so far. A resume checks the checksum and loads the zip
-  without unpickling anything (`load_checkpoint`).
+  without unpickling anything (`checkpoint.load_checkpoint`).
 * ``checkpoints/drl_vo_best.pt`` - the policy of the best rolling training success rate.
 * ``weights/drl_vo.pt`` - the planner's weights: a candidate picked with ``--validate``.
 * ``learning_curve.csv`` / ``learning_curve.png`` - one row per PPO update.
@@ -30,7 +30,6 @@ import json
 import os
 import signal
 import time
-import zipfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -38,18 +37,18 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from crowdnav_bench.artifacts import record_checksum, verify_artifact
+from crowdnav_bench.artifacts import record_checksum
 from crowdnav_bench.baselines.classical import PurePursuitPlanner
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 
 from .actions import ActionScaler, DrlVoAction
+from .checkpoint import check_checkpoint, load_checkpoint
 from .network import policy_kwargs
 from .preprocess import (
     DrlVoObservation,
     DrlVoPreprocessor,
     PreprocessConfig,
     compose_image,
-    observation_space,
     subgoal,
 )
 from .reward import DrlVoReward
@@ -438,66 +437,6 @@ def save_checkpoint(model, state: dict, episodes: list, s: TrainSettings, starte
 
 
 # ----------------------------------------------------------------------------- main
-RESUME_OVERRIDES = (
-    "learning_rate", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range", "ent_coef",
-    "vf_coef", "max_grad_norm", "target_kl",
-)  # fmt: skip
-RESTART = "if you do not trust it, delete it and state.json to train from scratch"
-
-
-class DrlVoCheckpointError(RuntimeError):
-    """The PPO checkpoint to resume from is unrecorded, altered or holds unexpected objects."""
-
-
-def check_checkpoint(path: Path) -> None:
-    """Refuse a checkpoint that is not the file this project's training wrote."""
-    verify_artifact(path, "DRL-VO", DrlVoCheckpointError, RESTART, "training checkpoint")
-
-
-def load_checkpoint(path: Path, state: dict, s: TrainSettings, env=None):
-    """PPO.load without unpickling: the checksum is checked, and every entry SB3 stores
-    cloudpickled in the zip's "data" is rebuilt here (``custom_objects`` entries are used
-    instead of deserialising); the .pth state dicts inside load with ``weights_only=True``.
-    Anything else pickled in there is refused. The settings' PPO hyperparameters override the
-    stored ones, so a tuned rerun resumes with them (n_steps stays: the rollout buffer's size
-    is part of the checkpoint's run).
-    """
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.policies import MultiInputActorCriticPolicy
-
-    check_checkpoint(path)
-    stored = state.get("settings", {})  # the network the checkpoint was trained with
-    rebuilt = {
-        "policy_class": MultiInputActorCriticPolicy,  # what "MultiInputPolicy" resolves to
-        "policy_kwargs": {**policy_kwargs(stored.get("network", s.network)),
-                          "log_std_init": stored.get("log_std_init", s.log_std_init)},
-        "observation_space": observation_space(),
-        "action_space": gym.spaces.Box(-1.0, 1.0, (2,), np.float32),  # DrlVoAction's
-        # As PPO.load(env=...) leaves them: the first rollout resets the envs and the buffers.
-        "_last_obs": None, "_last_episode_starts": None,
-        "ep_info_buffer": None, "ep_success_buffer": None,  # SB3's log only; ours: state.json
-        "rollout_buffer_class": None,  # chosen again from the spaces: DictRolloutBuffer
-        "lr_schedule": None,  # rebuilt from learning_rate by PPO's set-up
-        **{k: getattr(s, k) for k in RESUME_OVERRIDES},  # clip_range: rebuilt the same way
-    }  # fmt: skip
-    try:
-        with zipfile.ZipFile(path) as archive:
-            data = json.loads(archive.read("data"))
-    except (zipfile.BadZipFile, KeyError, ValueError) as exc:
-        raise DrlVoCheckpointError(
-            f"DRL-VO training checkpoint {path} is not a stable-baselines3 zip "
-            f"({type(exc).__name__}: {exc}); delete it and state.json to train from scratch"
-        ) from exc
-    pickled = {k for k, v in data.items() if isinstance(v, dict) and ":serialized:" in v}
-    if pickled - rebuilt.keys():
-        raise DrlVoCheckpointError(
-            f"DRL-VO training checkpoint {path} holds pickled entries this loader does not "
-            f"rebuild ({', '.join(sorted(pickled - rebuilt.keys()))}); it was not written by "
-            "this project's training (or by another stable-baselines3 version)"
-        )
-    return PPO.load(path, env=env, device="cpu", custom_objects=rebuilt)
-
-
 def train(s: TrainSettings) -> None:
     from stable_baselines3 import PPO
     from stable_baselines3.common.utils import set_random_seed

@@ -54,7 +54,7 @@ def deadline(seconds: float | None, call: str):
         return
 
     def on_alarm(signum, frame):
-        raise DeadlineExceeded(f"{call} ran past the {seconds:g} s step deadline")
+        raise _late(call, seconds)
 
     previous = signal.signal(signal.SIGALRM, on_alarm)
     signal.setitimer(signal.ITIMER_REAL, seconds)
@@ -222,8 +222,12 @@ def _call(method, argument, name: str, seconds: float | None):
     with deadline(seconds, name):
         result = method(argument)
     if seconds and time.perf_counter() - t0 > seconds:
-        raise DeadlineExceeded(f"{name} ran past the {seconds:g} s step deadline")
+        raise _late(name, seconds)
     return result
+
+
+def _late(call: str, seconds: float) -> DeadlineExceeded:
+    return DeadlineExceeded(f"{call} ran past the {seconds:g} s step deadline")
 
 
 def _failure(exc: BaseException, call: str) -> str:

@@ -14,6 +14,10 @@ pytest.importorskip("stable_baselines3")
 from crowdnav_bench.artifacts import checksum_problem, record_checksum  # noqa: E402
 from crowdnav_bench.baselines.classical.common import DEFAULT_LIDAR, DEFAULT_ROBOT  # noqa: E402
 from crowdnav_bench.baselines.drl_vo.actions import ActionScaler  # noqa: E402
+from crowdnav_bench.baselines.drl_vo.checkpoint import (  # noqa: E402
+    DrlVoCheckpointError,
+    load_checkpoint,
+)
 from crowdnav_bench.baselines.drl_vo.network import DrlVoLight, DrlVoResNet  # noqa: E402
 from crowdnav_bench.baselines.drl_vo.preprocess import (  # noqa: E402
     DrlVoObservation,
@@ -34,12 +38,7 @@ from crowdnav_bench.baselines.drl_vo.reward import (  # noqa: E402
     rotation_reward,
     vo_heading,
 )
-from crowdnav_bench.baselines.drl_vo.train import (  # noqa: E402
-    DrlVoCheckpointError,
-    TrainSettings,
-    load_checkpoint,
-    train,
-)
+from crowdnav_bench.baselines.drl_vo.train import TrainSettings, train  # noqa: E402
 from crowdnav_bench.baselines.drl_vo.weights import (  # noqa: E402
     DrlVoWeightsError,
     build_policy,
