@@ -3,7 +3,8 @@ the social metrics. Global plan, 20 goals, 3 seeds. Run from the repository root
 
     python experiments/all_worlds.py [--workers 2] [--fresh]
 
-Writes experiments/results/all_worlds.{md,csv}.
+Writes experiments/results/all_worlds.{md,csv} and the success rates alone, one column per
+planner, as all_worlds_success.{md,csv}.
 """
 
 from common import (
@@ -34,9 +35,13 @@ VARIANTS = [
 def main(argv=None) -> str:
     args = parse_args(__doc__.splitlines()[0], argv)
     metrics = {v.label: group_metrics(run_variant(NAME, v, GRID, args)) for v in VARIANTS}
-    rows = []
+    rows, success = [], []
     for world in GRID.worlds:
         for peds in GRID.peds:
+            success.append({"world": world, "peds": peds} | {
+                v.label: Figure.of(metrics[v.label][(world, peds, "global")]["success_rate"])
+                for v in VARIANTS
+            })  # fmt: skip
             for variant in VARIANTS:
                 m = metrics[variant.label][(world, peds, "global")]
                 rows.append({
@@ -55,6 +60,11 @@ def main(argv=None) -> str:
         "distance between the robot's and a pedestrian's disc over a run (negative: contact); "
         "time < 1.2 m: share of driving time with a pedestrian within 1.2 m."
     )
+    write_table(
+        f"{NAME}_success", "All six worlds: success rate", success,
+        "Mean ± 95 % CI over 3 seeds of 20 goals each, global plan; the full table with the "
+        "failures and social metrics is all_worlds.md.",
+    )  # fmt: skip
     return write_table(NAME, "All six worlds: every planner", rows, notes)
 
 

@@ -51,10 +51,14 @@ def test_committed_tables_are_rebuilt_from_the_stored_runs(name, tmp_path, monke
     copy = tmp_path / "results"
     shutil.copytree(RESULTS, copy)
     monkeypatch.setattr(common, "RESULTS", copy)
+    for table in [*copy.glob("*.md"), *copy.glob("*.csv")]:
+        table.unlink()  # so that every table the script writes is seen below
     module = script(name)
     module.main(["--no-progress"])
-    for suffix in (".md", ".csv"):
-        committed = (RESULTS / f"{name}{suffix}").read_text()
-        assert (copy / f"{name}{suffix}").read_text() == committed, f"{name}{suffix} is stale"
+    written = sorted(p.name for p in [*copy.glob("*.md"), *copy.glob("*.csv")])
+    assert {f"{name}.md", f"{name}.csv"} <= set(written), written
+    for table in written:
+        committed = (RESULTS / table).read_text()
+        assert (copy / table).read_text() == committed, f"{table} is stale"
     stored = json.loads((RESULTS / name / module.VARIANTS[0].slug / "sweep.json").read_text())
     assert stored["runs"] == [s.to_dict() for s in module.GRID.specs(module.VARIANTS[0])]
