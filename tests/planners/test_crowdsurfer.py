@@ -41,10 +41,11 @@ from crowdnav_bench.planners.crowdsurfer.weights import (
     save_weights,
 )
 
-# A short expert run: few pedestrians, a small PRIEST budget, one trial per shard.
+# A short expert run: few pedestrians, a small PRIEST budget, one trial per shard; shard 1 has
+# unmapped obstacles on the paths.
 TINY = collect.CollectSettings(
-    peds=4, shards=2, trials_per_shard=1, seed=7, workers=2, expert_samples=30,
-    expert_iterations=2,
+    peds=4, shards=1, obstacle_shards=1, obstacles=3, trials_per_shard=1, seed=7, workers=2,
+    expert_samples=30, expert_iterations=2,
 )  # fmt: skip
 
 
@@ -248,7 +249,7 @@ def test_preprocessing_identical_in_collection_and_planner(tiny_data, tmp_path):
     seen = []
     planner.perception.register_forward_pre_hook(lambda _, args: seen.append(args))
     cfg = replace(TINY, out=str(out))
-    env, expert = collect.make_env(cfg), collect.make_expert(cfg)
+    env, expert = collect.make_env(cfg, 0), collect.make_expert(cfg)
     obs, _ = env.reset(seed=collect.env_seed(cfg, 0))
     expert.reset({"seed": collect.expert_seed(cfg, 0, 0)})
     for _ in range(len(data.coeffs)):
@@ -275,7 +276,7 @@ def test_tiny_training_run_end_to_end(tiny_data, tmp_path):
     planner = CrowdSurferPlanner(weights=weights)
     assert planner.meta["train_samples"] > 0 and planner.meta["pixelcnn"]["epoch"] == 1
     planner.reset({"seed": 0})
-    env = collect.make_env(replace(TINY, out=str(out)))
+    env = collect.make_env(replace(TINY, out=str(out)), 0)
     obs, _ = env.reset(seed=3)
     v, w = planner.act(obs)
     assert 0.0 <= v <= 1.0 and abs(w) <= 2.0

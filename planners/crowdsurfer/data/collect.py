@@ -11,6 +11,10 @@ frame at t, fitted to the degree-10 Bernstein basis. Only windows that end befor
 are kept, and a trial that ends in a collision also loses its last `COLLISION_MARGIN` seconds
 before the window end, so the data holds no driving that led into a collision.
 
+Shards from number `shards` on (`obstacle_shards` of them) add `obstacles` unmapped obstacles on
+likely paths (`obstacles.py`), placed from the shard's seed; the global plan ignores them, so
+there the expert shows how to leave the path and pass an obstacle.
+
 Work is split into shards (one env seed and a fixed number of trials each), written atomically
 as ``shard_NNNNN.npz``; a rerun skips finished shards, so collection resumes where it stopped.
 Shards run in parallel worker processes; ``summary.json`` totals what was collected.
@@ -40,6 +44,8 @@ class CollectSettings:
     world: str = "lobby"
     peds: int = 35
     shards: int = 96
+    obstacle_shards: int = 40
+    obstacles: int = 8
     trials_per_shard: int = 8
     seed: int = 1000
     workers: int = 2
@@ -70,11 +76,16 @@ def window_starts(num_poses: int, steps: int, outcome: str | None, control_perio
     return range(0, max(last + 1, 0))
 
 
-def make_env(cfg: CollectSettings):
-    from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
+def make_env(cfg: CollectSettings, shard: int):
+    from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv, resolve_world
 
+    from .obstacles import with_path_obstacles
+
+    world, changed = resolve_world(cfg.world), shard >= cfg.shards
+    if changed:
+        world = with_path_obstacles(world, np.random.default_rng(env_seed(cfg, shard)), cfg.obstacles)
     return CrowdNavEnv(
-        world=cfg.world, num_pedestrians=cfg.peds, global_plan=True,
+        world=world, num_pedestrians=cfg.peds, global_plan=True, changed_map=changed,
         control_period=cfg.control_period,
     )  # fmt: skip
 
@@ -97,7 +108,7 @@ def collect_shard(settings: CollectSettings, shard: int) -> dict:
     from ..features import FeatureBuilder
 
     cfg = settings
-    env = make_env(cfg)
+    env = make_env(cfg, shard)
     expert = make_expert(cfg)
     builder = FeatureBuilder(cfg.control_period)
     steps = int(round(HORIZON / cfg.control_period))
@@ -176,7 +187,8 @@ def collect(settings: CollectSettings) -> dict:
 
     out = Path(settings.out)
     out.mkdir(parents=True, exist_ok=True)
-    todo = [i for i in range(settings.shards) if not (out / f"shard_{i:05d}.npz").exists()]
+    total = settings.shards + settings.obstacle_shards
+    todo = [i for i in range(total) if not (out / f"shard_{i:05d}.npz").exists()]
     if todo:
         with ProcessPoolExecutor(settings.workers) as pool:
             jobs = [pool.submit(_collect_one_thread, settings, i) for i in todo]

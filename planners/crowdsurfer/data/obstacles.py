@@ -1,0 +1,75 @@
+"""Unmapped obstacles dropped onto likely robot paths, for expert data the prior map hides.
+
+The global planner only knows the prior map, so in the plain expert data a static obstacle never
+sits on the global path and the prior never sees the expert leave the path to pass one. Shards
+collected with these obstacles (the env's ``changed_map``) show it doing so; with the mirror
+augmentation of training, every pass on one side also teaches the pass on the other.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from crowdnav_bench.sim.global_planner import GlobalPlanner, resample
+from crowdnav_bench.world.grid import FreeSpace, OccupancyGrid
+from crowdnav_bench.world.schema import BoxObstacle, DiscObstacle, Obstacle, World
+
+# Sizes of the dropped obstacles: bins and pillars (discs), boxes and trolleys (boxes).
+DISC_RADIUS = (0.25, 0.5)
+BOX_SIDE = (0.4, 1.0)
+# Room kept round each obstacle: a 0.4 m robot gets by on either side with a margin, and
+# pedestrian waypoints, spawn areas and other obstacles stay clear.
+WALL_GAP = 1.0
+SPACING = 3.0
+WAYPOINT_GAP = 1.5
+
+
+def path_obstacles(
+    world: World, rng: np.random.Generator, count: int, max_tries: int | None = None
+) -> tuple[Obstacle, ...]:
+    """`count` random discs and boxes, each placed on the prior-map path between a random pair of
+    free points (a few metres from both ends), never where it would close a passage; at most
+    `max_tries` (default 100 per obstacle) candidate places are tried."""
+    grid = OccupancyGrid.from_world(world, 0.05)
+    free, planner = FreeSpace(world, clearance=0.5), GlobalPlanner(world)
+    keep_off = [(w.x, w.y) for w in world.waypoints] + [g.spawn for g in world.groups]
+    keep_off.append((world.robot_start.x, world.robot_start.y))
+    placed: list[Obstacle] = []
+    centres: list[np.ndarray] = []
+    for _ in range(100 * count if max_tries is None else max_tries):
+        if len(placed) == count:
+            break
+        a, b = free.sample_pair(rng, 6.0, 20.0)
+        points = resample(planner.plan(a, b), 0.25)
+        if len(points) < 17:
+            continue
+        centre = points[rng.integers(8, len(points) - 8)]
+        obstacle, reach = _random_obstacle(rng, centre)
+        if grid.clearance_at(centre[None])[0] < reach + WALL_GAP:
+            continue
+        if any(np.hypot(*(centre - np.asarray(p))) < WAYPOINT_GAP + reach for p in keep_off):
+            continue
+        if any(np.hypot(*(centre - c)) < SPACING for c in centres):
+            continue
+        placed.append(obstacle)
+        centres.append(centre)
+    if len(placed) < count:
+        raise ValueError(f"could place only {len(placed)} of {count} obstacles in {world.name!r}")
+    return tuple(placed)
+
+
+def with_path_obstacles(world: World, rng: np.random.Generator, count: int) -> World:
+    """`world` whose unmapped obstacles are `count` new ones from `path_obstacles`."""
+    return dataclasses.replace(world, unmapped_obstacles=path_obstacles(world, rng, count))
+
+
+def _random_obstacle(rng: np.random.Generator, centre: np.ndarray) -> tuple[Obstacle, float]:
+    """An obstacle at `centre` and the radius of the circle that holds it."""
+    x, y = float(centre[0]), float(centre[1])
+    if rng.random() < 0.5:
+        r = float(rng.uniform(*DISC_RADIUS))
+        return DiscObstacle((x, y), r), r
+    w, h = (float(v) for v in rng.uniform(*BOX_SIDE, size=2))
+    return BoxObstacle((x, y), (w, h), float(rng.uniform(-np.pi, np.pi))), 0.5 * float(np.hypot(w, h))
