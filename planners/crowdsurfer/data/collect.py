@@ -83,7 +83,8 @@ def make_env(cfg: CollectSettings, shard: int):
 
     world, changed = resolve_world(cfg.world), shard >= cfg.shards
     if changed:
-        world = with_path_obstacles(world, np.random.default_rng(env_seed(cfg, shard)), cfg.obstacles)
+        rng = np.random.default_rng(env_seed(cfg, shard))
+        world = with_path_obstacles(world, rng, cfg.obstacles)
     return CrowdNavEnv(
         world=world, num_pedestrians=cfg.peds, global_plan=True, changed_map=changed,
         control_period=cfg.control_period,

@@ -72,4 +72,5 @@ def _random_obstacle(rng: np.random.Generator, centre: np.ndarray) -> tuple[Obst
         r = float(rng.uniform(*DISC_RADIUS))
         return DiscObstacle((x, y), r), r
     w, h = (float(v) for v in rng.uniform(*BOX_SIDE, size=2))
-    return BoxObstacle((x, y), (w, h), float(rng.uniform(-np.pi, np.pi))), 0.5 * float(np.hypot(w, h))
+    yaw = float(rng.uniform(-np.pi, np.pi))
+    return BoxObstacle((x, y), (w, h), yaw), 0.5 * float(np.hypot(w, h))
