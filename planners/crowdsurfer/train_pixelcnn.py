@@ -51,7 +51,7 @@ class PixelcnnSettings:
     cond_features: int = 128
     channels: int = 64
     layers: int = 5
-    epochs: int = 20
+    epochs: int = 12
     batch_size: int = 128
     lr: float = 1e-3
     weight_decay: float = 1e-5
