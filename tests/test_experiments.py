@@ -1,7 +1,7 @@
 """The committed experiment results are what the committed scripts give from the shipped weights.
 
-One stored run is rerun from scratch and must match its stored record bit for bit, and every
-committed table is rebuilt from the stored runs and must match the committed file. A change of
+One stored run each of PRIEST, CrowdSurfer and DRL-VO is rerun from scratch and must match its
+stored record bit for bit, and every committed table is rebuilt from the stored runs and must match the committed file. A change of
 weights, planner or simulator code that moves results therefore fails here until the
 experiments are rerun (`make experiments EXPERIMENTS_FLAGS=--fresh`).
 """
@@ -35,9 +35,19 @@ def test_some_results_are_committed():
     assert COMMITTED, "no experiment table is committed under experiments/results/"
 
 
-def test_one_stored_run_reruns_bit_for_bit():
-    """The cheapest committed cell: table 3's PRIEST at 2 iterations, seed 0 (about a minute)."""
-    summary = json.loads((RESULTS / "table3_ablation" / "priest_2_it" / "summary.json").read_text())
+# One cheap stored run per kind of planner: PRIEST (no weights), and the two with shipped weights,
+# so that new weights without rerun experiments fail here.
+RERUN = [
+    ("table3_ablation", "priest_2_it"),
+    ("table2_changed_map", "crowdsurfer"),
+    ("table2_changed_map", "drl_vo"),
+]
+
+
+@pytest.mark.parametrize(("table", "variant"), RERUN)
+def test_one_stored_run_reruns_bit_for_bit(table, variant):
+    """Seed 0 of a stored variant, rerun from its spec (under a minute each)."""
+    summary = json.loads((RESULTS / table / variant / "summary.json").read_text())
     stored = next(r for r in summary["runs"] if r["spec"]["seed"] == 0)
     run = list(iter_run(RunSpec.from_dict(stored["spec"])))[-1]
     assert run["run_id"] == stored["run_id"]
