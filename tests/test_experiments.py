@@ -1,9 +1,10 @@
 """The committed experiment results are what the committed scripts give from the shipped weights.
 
 One stored run each of PRIEST, CrowdSurfer and DRL-VO is rerun from scratch and must match its
-stored record bit for bit, and every committed table is rebuilt from the stored runs and must match the committed file. A change of
-weights, planner or simulator code that moves results therefore fails here until the
-experiments are rerun (`make experiments EXPERIMENTS_FLAGS=--fresh`).
+stored record bit for bit, and every committed table is rebuilt from the stored runs and must
+match the committed file. A change of weights, planner or simulator code that moves results
+therefore fails here until the experiments are rerun (`make experiments
+EXPERIMENTS_FLAGS=--fresh`).
 """
 
 import importlib
