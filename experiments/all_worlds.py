@@ -38,10 +38,7 @@ def main(argv=None) -> str:
     rows, success = [], []
     for world in GRID.worlds:
         for peds in GRID.peds:
-            success.append({"world": world, "peds": peds} | {
-                v.label: Figure.of(metrics[v.label][(world, peds, "global")]["success_rate"])
-                for v in VARIANTS
-            })  # fmt: skip
+            cell = len(rows)
             for variant in VARIANTS:
                 m = metrics[variant.label][(world, peds, "global")]
                 rows.append({
@@ -55,6 +52,9 @@ def main(argv=None) -> str:
                     "time < 1.2 m %": Figure.of(m["personal_space_fraction"], 100.0, digits=1),
                     "irregularity rad/m": Figure.of(m["path_irregularity"]),
                 })  # fmt: skip
+            success.append(
+                {"world": world, "peds": peds} | {r["planner"]: r["success"] for r in rows[cell:]}
+            )
     notes = (
         "Mean ± 95 % CI over 3 seeds; failures per run of 20 trials; min gap: the smallest "
         "distance between the robot's and a pedestrian's disc over a run (negative: contact); "

@@ -11,16 +11,11 @@ from crowdnav_bench.planners.crowdsurfer.data.obstacles import (
     SPACING,
     WALL_GAP,
     path_obstacles,
+    reach,
 )
 from crowdnav_bench.sim.global_planner import GlobalPlanner, resample
 from crowdnav_bench.world.grid import OccupancyGrid
 from crowdnav_bench.world.schema import BoxObstacle, DiscObstacle
-
-
-def reach(obstacle) -> float:
-    if isinstance(obstacle, DiscObstacle):
-        return obstacle.radius
-    return 0.5 * float(np.hypot(*obstacle.size))
 
 
 @pytest.fixture(scope="module")

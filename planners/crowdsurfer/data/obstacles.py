@@ -46,10 +46,11 @@ def path_obstacles(
         if len(points) < 17:
             continue
         centre = points[rng.integers(8, len(points) - 8)]
-        obstacle, reach = _random_obstacle(rng, centre)
-        if grid.clearance_at(centre[None])[0] < reach + WALL_GAP:
+        obstacle = _random_obstacle(rng, centre)
+        size = reach(obstacle)
+        if grid.clearance_at(centre[None])[0] < size + WALL_GAP:
             continue
-        if any(np.hypot(*(centre - np.asarray(p))) < WAYPOINT_GAP + reach for p in keep_off):
+        if any(np.hypot(*(centre - np.asarray(p))) < WAYPOINT_GAP + size for p in keep_off):
             continue
         if any(np.hypot(*(centre - c)) < SPACING for c in centres):
             continue
@@ -65,12 +66,17 @@ def with_path_obstacles(world: World, rng: np.random.Generator, count: int) -> W
     return dataclasses.replace(world, unmapped_obstacles=path_obstacles(world, rng, count))
 
 
-def _random_obstacle(rng: np.random.Generator, centre: np.ndarray) -> tuple[Obstacle, float]:
-    """An obstacle at `centre` and the radius of the circle that holds it."""
+def reach(obstacle: Obstacle) -> float:
+    """Radius of the circle round an obstacle's centre that holds it."""
+    if isinstance(obstacle, DiscObstacle):
+        return obstacle.radius
+    return 0.5 * float(np.hypot(*obstacle.size))
+
+
+def _random_obstacle(rng: np.random.Generator, centre: np.ndarray) -> Obstacle:
+    """A random disc or box at `centre`."""
     x, y = float(centre[0]), float(centre[1])
     if rng.random() < 0.5:
-        r = float(rng.uniform(*DISC_RADIUS))
-        return DiscObstacle((x, y), r), r
+        return DiscObstacle((x, y), float(rng.uniform(*DISC_RADIUS)))
     w, h = (float(v) for v in rng.uniform(*BOX_SIDE, size=2))
-    yaw = float(rng.uniform(-np.pi, np.pi))
-    return BoxObstacle((x, y), (w, h), yaw), 0.5 * float(np.hypot(w, h))
+    return BoxObstacle((x, y), (w, h), float(rng.uniform(-np.pi, np.pi)))
