@@ -41,18 +41,13 @@ from crowdnav_bench.artifacts import record_checksum
 from crowdnav_bench.baselines.classical import PurePursuitPlanner
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 
-from .actions import ActionScaler, DrlVoAction
+from .actions import DrlVoAction
 from .checkpoint import check_checkpoint, load_checkpoint
+from .imitation import behaviour_clone, record_episodes
 from .network import policy_kwargs
-from .preprocess import (
-    DrlVoObservation,
-    DrlVoPreprocessor,
-    PreprocessConfig,
-    compose_image,
-    subgoal,
-)
+from .preprocess import DrlVoObservation
 from .reward import DrlVoReward
-from .weights import save_policy_weights
+from .weights import load_policy, save_policy_weights
 
 HERE = Path(__file__).resolve().parent
 
@@ -73,15 +68,14 @@ class TrainSettings:
     seed: int = 0
     # network
     network: str = "light"  # or "paper" (ResNet-style; about 30x slower per forward pass)
-    # PPO (DRL-VO's heads). The first 491k steps ran at 1e-4 to protect the warm start; PPO
-    # then barely moved the validated success, so the rest runs at SB3's default 3e-4.
-    learning_rate: float = 3e-4
+    # PPO (DRL-VO's heads). A low learning rate, so the first updates do not undo the warm
+    # start (the pure-pursuit run of 2026-12-14 used 1e-4, later 3e-4, without a clear gain).
+    learning_rate: float = 1e-4
     n_steps: int = 1024  # per env; 2048 samples per update
     batch_size: int = 256
     n_epochs: int = 5
-    # 0.99 (the public code's) for the first 782k steps. At 20 Hz that looks about 5 s ahead,
-    # and the dense progress terms of a fast approach outweighed the collision penalty, so the
-    # run continues at 0.995 (about 10 s).
+    # The public code's 0.99 looks about 5 s ahead at 20 Hz; with it the dense progress terms
+    # of a fast approach outweighed the collision penalty. 0.995 looks about 10 s ahead.
     gamma: float = 0.995
     gae_lambda: float = 0.95
     clip_range: float = 0.2
@@ -89,8 +83,14 @@ class TrainSettings:
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
     target_kl: float | None = 0.03
-    log_std_init: float = -1.0  # after the warm start: std 0.37 of the [-1, 1] range
-    # behaviour-cloning warm start (skipped with bc_steps = 0 or when resuming)
+    # Exploration std after the warm start: 0.22 of the [-1, 1] range (e^-1.5). The earlier
+    # run's 0.37 made sampled rollouts much worse than the deterministic policy.
+    log_std_init: float = -1.5
+    # Warm start of a fresh run (a resume keeps its own policy): "dagger" loads
+    # `warm_start_weights` (written by imitation.py), "pure_pursuit" clones pure pursuit here
+    # with the bc_* settings, "none" starts PPO from a random policy.
+    warm_start: str = "dagger"
+    warm_start_weights: str = str(HERE / "checkpoints" / "drl_vo_dagger.pt")
     bc_steps: int = 40_000
     bc_noise: float = 0.15  # std of the noise added to executed expert commands ([-1, 1] units)
     bc_epochs: int = 6
@@ -112,6 +112,10 @@ class TrainSettings:
             raise ValueError("n_steps * num_envs must be a positive multiple of batch_size")
         if self.network not in ("light", "paper"):
             raise ValueError(f"network must be 'light' or 'paper', got {self.network!r}")
+        if self.warm_start not in ("dagger", "pure_pursuit", "none"):
+            raise ValueError(
+                f"warm_start must be 'dagger', 'pure_pursuit' or 'none', got {self.warm_start!r}"
+            )
 
 
 def paths(s: TrainSettings) -> dict[str, Path]:
@@ -207,93 +211,44 @@ def make_vec_env(s: TrainSettings, seed: int):
 
 # ----------------------------------------------------------------------------- warm start
 def collect_expert(s: TrainSettings) -> dict[str, np.ndarray]:
-    """Pure-pursuit episodes with noisy execution; labels are the expert's clean commands.
-
-    Stores compact parts (pooled scan block, tracks, sub-goal) so 40k samples fit in memory;
-    images are rebuilt per batch with the same `compose_image` the wrapper uses.
-    """
+    """Pure-pursuit episodes with noisy execution; labels are the expert's clean commands."""
     env = make_raw_env(s)
-    info0 = env.unwrapped.env_info()
-    prep = DrlVoPreprocessor(info0)
-    scaler = ActionScaler(info0["robot"])
-    expert = PurePursuitPlanner()
     rng = np.random.default_rng(s.seed + 12345)
-    keys = ("block", "peds", "mask", "goal", "action", "reward", "done")
-    data: dict[str, list] = {k: [] for k in keys}
-    outcomes: list[str] = []
-    episode = 0
-    while len(data["action"]) < s.bc_steps:
-        obs, _ = env.reset(seed=s.seed + 1_000_000 + episode)
-        expert.reset({**info0, "seed": episode})
-        prep.reset()
-        episode += 1
-        while True:
-            block = prep.push_scan(obs["scan"])
-            goal = subgoal(obs, prep.cfg)
-            label = scaler.to_policy(expert.act(obs))
-            executed = np.clip(label + rng.normal(0.0, s.bc_noise, 2), -1, 1)
-            for k, v in zip(keys[:5], (block, obs["pedestrians"], obs["pedestrians_mask"],
-                                       goal, label), strict=True):  # fmt: skip
-                data[k].append(np.asarray(v))
-            obs, reward, terminated, truncated, info = env.step(scaler.to_robot(executed))
-            data["reward"].append(reward)
-            data["done"].append(terminated or truncated)
-            if terminated or truncated:
-                outcomes.append(info["outcome"])
-                break
-    data["done"][-1] = True
-    arrays = {k: np.asarray(v) for k, v in data.items()}
-    arrays["block"] = arrays["block"].astype(np.float16)
+    parts, outcomes = [], []
+    while sum(len(p["action"]) for p in parts) < s.bc_steps:
+        first_seed = s.seed + 1_000_000 + len(outcomes)
+        data, episode = record_episodes(env, PurePursuitPlanner(), None, 1, s.bc_noise, rng,
+                                        first_seed)  # fmt: skip
+        parts.append(data)
+        outcomes += episode
+    arrays = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
     ok = outcomes.count("success") / max(len(outcomes), 1)
     print(f"[bc] {len(arrays['action'])} expert samples, {len(outcomes)} episodes, "
           f"noisy-expert success {ok:.2f}", flush=True)  # fmt: skip
     return arrays
 
 
-def discounted_returns(reward: np.ndarray, done: np.ndarray, gamma: float) -> np.ndarray:
-    out = np.zeros(len(reward), np.float32)
-    running = 0.0
-    for i in range(len(reward) - 1, -1, -1):
-        running = reward[i] + gamma * running * (1.0 - float(done[i]))
-        out[i] = running
-    return out
-
-
-def behaviour_clone(model, data: dict[str, np.ndarray], s: TrainSettings) -> None:
-    """Fit the policy mean to the expert's actions and the value head to the returns."""
-    cfg = PreprocessConfig()
-    policy = model.policy
-    returns = torch.as_tensor(discounted_returns(data["reward"], data["done"], s.gamma))
-    actions = torch.as_tensor(data["action"], dtype=torch.float32)
-    optimizer = torch.optim.Adam(policy.parameters(), lr=s.bc_lr)
-    rng = np.random.default_rng(s.seed)
-    n = len(actions)
-    policy.train()
-    for epoch in range(s.bc_epochs):
-        order, losses = rng.permutation(n), []
-        for start in range(0, n - s.bc_batch + 1, s.bc_batch):
-            idx = order[start : start + s.bc_batch]
-            images = np.stack([
-                compose_image(data["block"][i], data["peds"][i], data["mask"][i], cfg)
-                for i in idx
-            ])  # fmt: skip
-            obs = {"image": torch.as_tensor(images), "goal": torch.as_tensor(data["goal"][idx])}
-            features = policy.extract_features(obs, policy.features_extractor)
-            latent_pi, latent_vf = policy.mlp_extractor(features)
-            mean = policy.action_net(latent_pi)
-            value = policy.value_net(latent_vf).squeeze(1)
-            loss_pi = torch.mean((mean - actions[idx]) ** 2)
-            loss_vf = torch.mean((value - returns[idx]) ** 2)
-            loss = loss_pi + 0.01 * loss_vf  # returns are ~100x larger than actions
-            optimizer.zero_grad()
-            loss.backward()
-            optimizer.step()
-            losses.append((loss_pi.item(), loss_vf.item()))
-        pi, vf = np.mean(losses, axis=0)
-        print(f"[bc] epoch {epoch + 1}/{s.bc_epochs}: action mse {pi:.4f}, value mse {vf:.2f}",
-              flush=True)  # fmt: skip
+def warm_start(model, s: TrainSettings) -> None:
+    """Give a fresh PPO model its starting policy (see `TrainSettings.warm_start`)."""
+    if s.warm_start == "dagger":
+        path = Path(s.warm_start_weights)
+        if not path.exists():
+            raise FileNotFoundError(
+                f"warm start {path} is missing: run `python -m "
+                "crowdnav_bench.baselines.drl_vo.imitation` first, or choose "
+                "warm_start='pure_pursuit' or 'none'"
+            )
+        cloned, meta = load_policy(path)
+        if meta["network"] != s.network:
+            raise ValueError(f"{path} holds a {meta['network']!r} network, not {s.network!r}")
+        model.policy.load_state_dict(cloned.state_dict())
+    elif s.warm_start == "pure_pursuit":
+        behaviour_clone(
+            model.policy, collect_expert(s), epochs=s.bc_epochs, batch=s.bc_batch, lr=s.bc_lr,
+            gamma=s.gamma, log_std_init=s.log_std_init, seed=s.seed,
+        )  # fmt: skip
     with torch.no_grad():
-        policy.log_std.fill_(s.log_std_init)
+        model.policy.log_std.fill_(s.log_std_init)
 
 
 # ----------------------------------------------------------------------------- curve
@@ -468,8 +423,8 @@ def train(s: TrainSettings) -> None:
             policy_kwargs={**policy_kwargs(s.network), "log_std_init": s.log_std_init},
             seed=seed, device="cpu", verbose=0,
         )  # fmt: skip
-        if s.bc_steps > 0:
-            behaviour_clone(model, collect_expert(s), s)
+        if s.warm_start != "none":
+            warm_start(model, s)
             save_policy_weights(model.policy, files["best"], s.network, {"timesteps": 0})
     callback = make_callback(s, state, started)
     # `kill PID` (SIGTERM) ends a run like Ctrl-C: the finally clause below still checkpoints.

@@ -198,9 +198,9 @@ def tiny_settings(tmp_path, total: int) -> TrainSettings:
     # whatever the crowd does.
     return TrainSettings(
         num_pedestrians=5, max_goal_distance=8.0, time_limit=4.0, num_envs=1, n_steps=128,
-        batch_size=64,
-        n_epochs=1, bc_steps=128, bc_epochs=1, bc_batch=64, total_timesteps=total,
-        curve_window=1, torch_threads=1, out_dir=str(tmp_path),
+        batch_size=64, n_epochs=1, warm_start="pure_pursuit", bc_steps=128, bc_epochs=1,
+        bc_batch=64, total_timesteps=total, curve_window=1, torch_threads=1,
+        out_dir=str(tmp_path),
     )  # fmt: skip
 
 
@@ -222,7 +222,7 @@ def test_resume_loads_the_checkpoint_as_ppo_load_does_without_unpickling(tmp_pat
     from stable_baselines3.common import save_util
 
     s = tiny_settings(tmp_path, 128)
-    train(replace(s, bc_steps=0))
+    train(replace(s, warm_start="none"))
     checkpoint = tmp_path / "checkpoints" / "drl_vo_latest.zip"
     state = json.loads((tmp_path / "checkpoints" / "state.json").read_text())
     reference = PPO.load(checkpoint, device="cpu")  # unpickles: our own file, in a test only

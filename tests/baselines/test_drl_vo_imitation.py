@@ -1,0 +1,113 @@
+"""DRL-VO's DAgger warm start: who drives, who labels, resumable seeded shards, PPO's start."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("stable_baselines3")
+
+from crowdnav_bench.baselines.drl_vo.imitation import (  # noqa: E402
+    ImitationSettings,
+    discounted_returns,
+    record_episodes,
+    record_shard,
+    run,
+)
+from crowdnav_bench.baselines.drl_vo.train import (  # noqa: E402
+    TrainSettings,
+    make_raw_env,
+    train,
+)
+from crowdnav_bench.baselines.drl_vo.weights import load_policy  # noqa: E402
+
+TINY_ENV = {"num_pedestrians": 5, "max_goal_distance": 8.0, "time_limit": 3.0}
+
+
+class Constant:
+    """A planner that always commands the same (v, omega) and notes the robot's positions."""
+
+    def __init__(self, env, v: float, omega: float):
+        self.env, self.command, self.positions = env, np.array([v, omega]), []
+
+    def reset(self, env_info):
+        self.positions = []
+
+    def act(self, obs):
+        self.positions.append(self.env.unwrapped.sim.robot.pose[:2].copy())
+        return self.command
+
+
+def travelled(planner: Constant) -> float:
+    return float(np.hypot(*(planner.positions[-1] - planner.positions[0])))
+
+
+def test_the_driver_drives_and_the_expert_labels():
+    env = make_raw_env(replace(TrainSettings(), **TINY_ENV))
+    rng = np.random.default_rng(0)
+    # The driver turns on the spot; the expert would drive straight at full speed.
+    expert, driver = Constant(env, 1.0, 0.0), Constant(env, 0.0, 2.0)
+    data, outcomes = record_episodes(env, expert, driver, 1, 0.0, rng, 7)
+    np.testing.assert_array_equal(data["action"], np.tile([1.0, 0.0], (len(data["action"]), 1)))
+    assert outcomes == ["timeout"] and data["done"][-1] and not data["done"][:-1].any()
+    assert len(driver.positions) == len(data["action"]) and travelled(driver) < 0.05
+    # Without a driver the expert drives: the robot leaves its start.
+    record_episodes(env, expert, None, 1, 0.0, rng, 7)
+    assert travelled(expert) > 0.5
+
+
+def test_returns_stop_at_episode_ends():
+    returns = discounted_returns(np.array([1.0, 1.0, 1.0]), np.array([False, True, True]), 0.5)
+    np.testing.assert_allclose(returns, [1.5, 1.0, 1.0])
+
+
+def tiny_imitation(tmp_path) -> ImitationSettings:
+    return ImitationSettings(
+        expert="pure_pursuit", expert_settings={}, rounds=2, shards=(1, 1), episodes_per_shard=1,
+        workers=1, epochs=1, batch=16, env=TINY_ENV, data_dir=str(tmp_path / "dagger"),
+        out=str(tmp_path / "dagger.pt"),
+    )  # fmt: skip
+
+
+def test_dagger_rounds_resume_repeat_and_warm_start_ppo(tmp_path):
+    s = tiny_imitation(tmp_path)
+    out = run(s)
+    policy, meta = load_policy(out)
+    assert meta["dagger_round"] == 1
+    assert meta["samples"] == sum(
+        len(np.load(tmp_path / "dagger" / f"round{r}_shard0.npz")["action"]) for r in (0, 1)
+    )
+    # A rerun keeps the finished shards and fits.
+    shard = tmp_path / "dagger" / "round1_shard0.npz"
+    stamp = shard.stat().st_mtime_ns
+    run(s)
+    assert shard.stat().st_mtime_ns == stamp
+    # Recording a shard again gives the same samples, bit for bit.
+    first = dict(np.load(shard))
+    shard.unlink()
+    second = np.load(record_shard(s, 1, 0)[0])
+    assert set(first) == set(second.files)
+    for key, value in first.items():
+        np.testing.assert_array_equal(value, second[key], err_msg=key)
+    # PPO starts from the DAgger policy, with its own exploration noise.
+    ppo = TrainSettings(
+        **TINY_ENV, num_envs=1, n_steps=64, batch_size=64, n_epochs=1, total_timesteps=64,
+        curve_window=1, warm_start_weights=str(out), out_dir=str(tmp_path / "ppo"),
+    )  # fmt: skip
+    train(ppo)
+    best, _ = load_policy(tmp_path / "ppo" / "checkpoints" / "drl_vo_best.pt")
+    for (name, a), b in zip(policy.state_dict().items(), best.state_dict().values(), strict=True):
+        if name == "log_std":
+            np.testing.assert_allclose(b.numpy(), ppo.log_std_init)
+        else:
+            torch.testing.assert_close(a, b, rtol=0, atol=0, msg=name)
+
+
+def test_a_missing_dagger_warm_start_says_how_to_make_it(tmp_path):
+    s = TrainSettings(**TINY_ENV, num_envs=1, n_steps=64, batch_size=64, total_timesteps=64,
+                      warm_start_weights=str(tmp_path / "nope.pt"), out_dir=str(tmp_path))  # fmt: skip
+    with pytest.raises(FileNotFoundError, match=r"nope\.pt is missing: run .*imitation"):
+        train(s)
+    with pytest.raises(ValueError, match="warm_start must be"):
+        replace(s, warm_start="bc")
