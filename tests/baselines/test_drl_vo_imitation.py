@@ -105,8 +105,10 @@ def test_dagger_rounds_resume_repeat_and_warm_start_ppo(tmp_path):
 
 
 def test_a_missing_dagger_warm_start_says_how_to_make_it(tmp_path):
-    s = TrainSettings(**TINY_ENV, num_envs=1, n_steps=64, batch_size=64, total_timesteps=64,
-                      warm_start_weights=str(tmp_path / "nope.pt"), out_dir=str(tmp_path))  # fmt: skip
+    s = TrainSettings(
+        **TINY_ENV, num_envs=1, n_steps=64, batch_size=64, total_timesteps=64,
+        warm_start_weights=str(tmp_path / "nope.pt"), out_dir=str(tmp_path),
+    )  # fmt: skip
     with pytest.raises(FileNotFoundError, match=r"nope\.pt is missing: run .*imitation"):
         train(s)
     with pytest.raises(ValueError, match="warm_start must be"):
