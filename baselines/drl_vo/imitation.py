@@ -55,7 +55,7 @@ class ImitationSettings:
     env: dict = field(default_factory=dict)  # TrainSettings fields to override (tests: a tiny env)
     # fitting (the policy mean to the labels, the value head to the discounted returns)
     network: str = "light"
-    epochs: int = 6
+    epochs: int = 15  # the action error still fell at 6 (0.16, 0.14, 0.12 over epochs 4-6)
     batch: int = 256
     lr: float = 1e-3
     gamma: float = 0.995  # of the returns the value head is fitted to (PPO's)

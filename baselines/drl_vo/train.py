@@ -105,6 +105,9 @@ class TrainSettings:
     # core (measured: an update batch took 4x the CPU time and 7x the wall time with two).
     torch_threads: int = 1
     out_dir: str = str(HERE)
+    # When set, every checkpoint also writes the policy as <snapshot_dir>/drl_vo_<steps>.pt, so
+    # candidates for the shipped weights can be compared with --validate after the run.
+    snapshot_dir: str | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -369,6 +372,10 @@ def make_callback(s: TrainSettings, state: dict, started: float):
 
         def checkpoint(self) -> None:
             save_checkpoint(self.model, state, self.episodes, s, started)
+            if s.snapshot_dir:
+                steps = self.model.num_timesteps
+                snapshot = Path(s.snapshot_dir) / f"drl_vo_{steps}.pt"
+                save_policy_weights(self.model.policy, snapshot, s.network, {"timesteps": steps})
             self.last_checkpoint = time.time()
 
     return CurveAndCheckpoint()
@@ -476,6 +483,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--timesteps", type=int, default=TrainSettings.total_timesteps)
     parser.add_argument("--network", choices=("light", "paper"), default="light")
     parser.add_argument("--out-dir", default=str(HERE))
+    parser.add_argument("--snapshot-dir", help="also write the policy here at every checkpoint")
     parser.add_argument("--validate", nargs="+", metavar="WEIGHTS", help="score weight files")
     parser.add_argument("--episodes", type=int, default=50, help="episodes for --validate")
     args = parser.parse_args(argv)
@@ -483,7 +491,8 @@ def main(argv: list[str] | None = None) -> None:
         validate(args.validate, args.episodes)
         return
     train(TrainSettings(max_hours=args.hours, total_timesteps=args.timesteps,
-                        network=args.network, out_dir=args.out_dir))  # fmt: skip
+                        network=args.network, out_dir=args.out_dir,
+                        snapshot_dir=args.snapshot_dir))  # fmt: skip
 
 
 if __name__ == "__main__":

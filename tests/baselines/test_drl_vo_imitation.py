@@ -94,8 +94,10 @@ def test_dagger_rounds_resume_repeat_and_warm_start_ppo(tmp_path):
     ppo = TrainSettings(
         **TINY_ENV, num_envs=1, n_steps=64, batch_size=64, n_epochs=1, total_timesteps=64,
         curve_window=1, warm_start_weights=str(out), out_dir=str(tmp_path / "ppo"),
+        snapshot_dir=str(tmp_path / "snapshots"),
     )  # fmt: skip
     train(ppo)
+    assert load_policy(tmp_path / "snapshots" / "drl_vo_64.pt")[1]["timesteps"] == 64
     best, _ = load_policy(tmp_path / "ppo" / "checkpoints" / "drl_vo_best.pt")
     for (name, a), b in zip(policy.state_dict().items(), best.state_dict().values(), strict=True):
         if name == "log_std":
