@@ -87,10 +87,11 @@ class TrainSettings:
     # run's 0.37 made sampled rollouts much worse than the deterministic policy.
     log_std_init: float = -1.5
     # Warm start of a fresh run (a resume keeps its own policy): "dagger" loads
-    # `warm_start_weights` (written by imitation.py), "pure_pursuit" clones pure pursuit here
-    # with the bc_* settings, "none" starts PPO from a random policy.
+    # `warm_start_weights` (default <out_dir>/checkpoints/drl_vo_dagger.pt, written by
+    # imitation.py), "pure_pursuit" clones pure pursuit here with the bc_* settings, "none"
+    # starts PPO from a random policy.
     warm_start: str = "dagger"
-    warm_start_weights: str = str(HERE / "checkpoints" / "drl_vo_dagger.pt")
+    warm_start_weights: str | None = None
     bc_steps: int = 40_000
     bc_noise: float = 0.15  # std of the noise added to executed expert commands ([-1, 1] units)
     bc_epochs: int = 6
@@ -129,6 +130,7 @@ def paths(s: TrainSettings) -> dict[str, Path]:
         # Best rolling training success; the planner's weights/drl_vo.pt is chosen from
         # candidates like this one with --validate and copied by hand.
         "best": out / "checkpoints" / "drl_vo_best.pt",
+        "dagger": Path(s.warm_start_weights or out / "checkpoints" / "drl_vo_dagger.pt"),
         "curve_csv": out / "learning_curve.csv",
         "curve_png": out / "learning_curve.png",
     }
@@ -234,7 +236,7 @@ def collect_expert(s: TrainSettings) -> dict[str, np.ndarray]:
 def warm_start(model, s: TrainSettings) -> None:
     """Give a fresh PPO model its starting policy (see `TrainSettings.warm_start`)."""
     if s.warm_start == "dagger":
-        path = Path(s.warm_start_weights)
+        path = paths(s)["dagger"]
         if not path.exists():
             raise FileNotFoundError(
                 f"warm start {path} is missing: run `python -m "
