@@ -1,6 +1,6 @@
 """Train DRL-VO with stable-baselines3 PPO in Lobby (35 pedestrians, random start/goal pairs).
 
-Read top to bottom: settings, envs, behaviour-cloning warm start, PPO with a callback that
+Read top to bottom: settings, envs, warm start, PPO with a callback that
 records the learning curve and checkpoints, resume. Run
 
     python -m crowdnav_bench.baselines.drl_vo.train            # resumes if a checkpoint exists
@@ -13,13 +13,15 @@ Files (under baselines/drl_vo/):
   cumulative wall time, best success rate so far. A resume checks the checksum and loads the zip
   without unpickling anything (`checkpoint.load_checkpoint`).
 * ``checkpoints/drl_vo_best.pt`` - the policy of the best rolling training success rate.
+* ``checkpoints/drl_vo_dagger.pt`` - the warm start (written by ``imitation.py``).
 * ``weights/drl_vo.pt`` - the planner's weights: a candidate picked with ``--validate``.
 * ``learning_curve.csv`` / ``learning_curve.png`` - one row per PPO update.
 
-Warm start: before PPO's first update, the policy is fitted to the ``pure_pursuit`` baseline
-(37 of 50 fresh-crowd training episodes in Lobby at 35 pedestrians) on states visited with noise
-injected into the expert's commands, and the value head to the discounted DRL-VO returns of
-those episodes. DRL-VO's public code likewise starts PPO from a supervised pre-trained model.
+Warm start: a fresh run starts PPO from the DAgger policy that ``imitation.py`` fits to the
+``priest`` planner's commands (``checkpoints/drl_vo_dagger.pt``); ``warm_start="pure_pursuit"``
+instead clones the ``pure_pursuit`` baseline here, on states visited with noise injected into
+its commands, value head included. DRL-VO's public code likewise starts PPO from a supervised
+pre-trained model.
 """
 
 from __future__ import annotations
