@@ -39,7 +39,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from crowdnav_bench.artifacts import record_checksum
+from crowdnav_bench.artifacts import checksum_path, record_checksum
 from crowdnav_bench.baselines.classical import PurePursuitPlanner
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 
@@ -103,6 +103,11 @@ class TrainSettings:
     total_timesteps: int = 10_000_000
     max_hours: float = 2.5  # per run; rerun to continue
     checkpoint_minutes: float = 8.0
+    # Every `validate_every` env steps (0: never) the deterministic policy drives the
+    # --validate chain's first `validate_episodes` trials; the best is kept as
+    # checkpoints/drl_vo_best_validated.pt, the history in state.json's "validations".
+    validate_every: int = 0
+    validate_episodes: int = 30
     curve_window: int = 100  # episodes in the rolling success rate
     # One thread: on a shared 2-core machine a second OpenMP thread mostly spin-waits for a busy
     # core (measured: an update batch took 4x the CPU time and 7x the wall time with two).
@@ -132,6 +137,7 @@ def paths(s: TrainSettings) -> dict[str, Path]:
         # Best rolling training success; the planner's weights/drl_vo.pt is chosen from
         # candidates like this one with --validate and copied by hand.
         "best": out / "checkpoints" / "drl_vo_best.pt",
+        "validated": out / "checkpoints" / "drl_vo_best_validated.pt",
         "dagger": Path(s.warm_start_weights or out / "checkpoints" / "drl_vo_dagger.pt"),
         "curve_csv": out / "learning_curve.csv",
         "curve_png": out / "learning_curve.png",
@@ -333,6 +339,8 @@ def make_callback(s: TrainSettings, state: dict, started: float):
 
         def _on_training_start(self) -> None:
             self.last_row = (time.time(), self.model.num_timesteps)  # resumed runs start late
+            every = max(s.validate_every, 1)
+            self.next_validation = (self.model.num_timesteps // every + 1) * every
 
         def _on_step(self) -> bool:
             for info in self.locals["infos"]:
@@ -371,8 +379,25 @@ def make_callback(s: TrainSettings, state: dict, started: float):
                 state["best_success"] = success
                 meta = {"timesteps": self.model.num_timesteps, "success": success}
                 save_policy_weights(self.model.policy, files["best"], s.network, meta)
+            if s.validate_every and self.model.num_timesteps >= self.next_validation:
+                self.next_validation += s.validate_every
+                self.validate_policy()
             if now - self.last_checkpoint > s.checkpoint_minutes * 60:
                 self.checkpoint()
+
+        def validate_policy(self) -> None:
+            steps = self.model.num_timesteps
+            candidate = files["validated"].with_name("drl_vo_candidate.pt")
+            save_policy_weights(self.model.policy, candidate, s.network, {"timesteps": steps})
+            outcomes = validate([str(candidate)], s.validate_episodes, s)[str(candidate)]
+            rate = outcomes.get("success", 0) / s.validate_episodes
+            state.setdefault("validations", []).append([steps, rate])
+            if rate > state.get("best_validated", -1.0):
+                state["best_validated"] = rate
+                meta = {"timesteps": steps, "validated_success": rate}
+                save_policy_weights(self.model.policy, files["validated"], s.network, meta)
+            for path in (candidate, checksum_path(candidate)):
+                path.unlink(missing_ok=True)
 
         def checkpoint(self) -> None:
             save_checkpoint(self.model, state, self.episodes, s, started)
@@ -488,6 +513,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--network", choices=("light", "paper"), default="light")
     parser.add_argument("--out-dir", default=str(HERE))
     parser.add_argument("--snapshot-dir", help="also write the policy here at every checkpoint")
+    parser.add_argument("--validate-every", type=int, default=0, metavar="STEPS",
+                        help="validate the deterministic policy every STEPS env steps")  # fmt: skip
     parser.add_argument("--validate", nargs="+", metavar="WEIGHTS", help="score weight files")
     parser.add_argument("--episodes", type=int, default=50, help="episodes for --validate")
     args = parser.parse_args(argv)
@@ -496,7 +523,8 @@ def main(argv: list[str] | None = None) -> None:
         return
     train(TrainSettings(max_hours=args.hours, total_timesteps=args.timesteps,
                         network=args.network, out_dir=args.out_dir,
-                        snapshot_dir=args.snapshot_dir))  # fmt: skip
+                        snapshot_dir=args.snapshot_dir,
+                        validate_every=args.validate_every))  # fmt: skip
 
 
 if __name__ == "__main__":

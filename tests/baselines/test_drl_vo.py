@@ -204,10 +204,19 @@ def tiny_settings(tmp_path, total: int) -> TrainSettings:
     )  # fmt: skip
 
 
-def test_learn_smoke_checkpoints_and_resumes(tmp_path):
-    train(tiny_settings(tmp_path, 256))
+def test_learn_smoke_checkpoints_validates_and_resumes(tmp_path):
+    import json
+
+    train(replace(tiny_settings(tmp_path, 256), validate_every=128, validate_episodes=1))
     checkpoint = tmp_path / "checkpoints" / "drl_vo_latest.zip"
     assert checkpoint.exists() and (tmp_path / "checkpoints" / "drl_vo_best.pt").exists()
+    # One deterministic validation per 128 steps; the best policy is kept, no candidate left.
+    state = json.loads((tmp_path / "checkpoints" / "state.json").read_text())
+    assert [v[0] for v in state["validations"]] == [128, 256]
+    assert state["best_validated"] == max(v[1] for v in state["validations"])
+    best = torch.load(tmp_path / "checkpoints" / "drl_vo_best_validated.pt", weights_only=True)
+    assert best["meta"]["validated_success"] == state["best_validated"]
+    assert not list((tmp_path / "checkpoints").glob("drl_vo_candidate*"))
     rows = (tmp_path / "learning_curve.csv").read_text().splitlines()
     assert rows[0].startswith("timesteps,") and len(rows) >= 2
     assert (tmp_path / "learning_curve.png").exists()
