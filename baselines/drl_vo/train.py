@@ -85,8 +85,9 @@ class TrainSettings:
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
     target_kl: float | None = 0.03
-    # Exploration std after the warm start: 0.22 of the [-1, 1] range (e^-1.5). The earlier
-    # run's 0.37 made sampled rollouts much worse than the deterministic policy.
+    # Exploration std after the warm start: 0.22 of the [-1, 1] range (e^-1.5), narrower than
+    # the earlier run's 0.37 so sampled rollouts stay nearer the evaluated deterministic policy
+    # (a choice, not compared).
     log_std_init: float = -1.5
     # Warm start of a fresh run (a resume keeps its own policy): "dagger" loads
     # `warm_start_weights` (default <out_dir>/checkpoints/drl_vo_dagger.pt, written by
