@@ -79,7 +79,7 @@ def bench_training(updates: int) -> None:
     from crowdnav_bench.baselines.drl_vo.train import TrainSettings, train
 
     with tempfile.TemporaryDirectory() as out:
-        s = TrainSettings(bc_steps=0, out_dir=out, total_timesteps=2048 * updates)
+        s = TrainSettings(warm_start="none", out_dir=out, total_timesteps=2048 * updates)
         t = time.perf_counter()
         train(s)
         wall = time.perf_counter() - t
