@@ -24,6 +24,7 @@ the shard. The fitted policy of each round goes to ``round{r}.pt`` beside them a
 from __future__ import annotations
 
 import argparse
+import shutil
 import time
 from dataclasses import dataclass, field, replace
 from multiprocessing import get_context
@@ -32,6 +33,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from crowdnav_bench.artifacts import record_checksum
 from crowdnav_bench.planning import discover, make_planner
 
 from .actions import ActionScaler
@@ -228,11 +230,9 @@ def run(s: ImitationSettings) -> Path:
         print(f"[round {r}] driver success {np.mean(outcomes == 'success'):.2f} over "
               f"{len(outcomes)} episodes", flush=True)  # fmt: skip
     final = _round_weights(s, s.rounds - 1)
-    weights = torch.load(final, weights_only=True)
     Path(s.out).parent.mkdir(parents=True, exist_ok=True)
-    policy = build_policy(str(weights["network"]))
-    policy.load_state_dict(weights["state_dict"])
-    save_policy_weights(policy, s.out, str(weights["network"]), weights["meta"])
+    shutil.copyfile(final, s.out)
+    record_checksum(s.out)
     print(f"[dagger] {final} -> {s.out}", flush=True)
     return Path(s.out)
 
