@@ -16,7 +16,7 @@ from crowdnav_bench.artifacts import record_checksum
 from crowdnav_bench.eval.cli import main as eval_main
 from crowdnav_bench.planners.crowdsurfer import train_pixelcnn, train_vqvae
 from crowdnav_bench.planners.crowdsurfer.data import collect
-from crowdnav_bench.planners.crowdsurfer.data.dataset import load_shards, mirror
+from crowdnav_bench.planners.crowdsurfer.data.dataset import load_shards, mirror, obstacle_ahead
 from crowdnav_bench.planners.crowdsurfer.features import (
     MAP_SIZE,
     FeatureBuilder,
@@ -42,10 +42,10 @@ from crowdnav_bench.planners.crowdsurfer.weights import (
 )
 
 # A short expert run: few pedestrians, a small PRIEST budget, one trial per shard; shard 1 has
-# unmapped obstacles on the paths.
+# unmapped obstacles on the paths, shard 2 more of them and fewer pedestrians.
 TINY = collect.CollectSettings(
-    peds=4, shards=1, obstacle_shards=1, obstacles=3, trials_per_shard=1, seed=7, workers=2,
-    expert_samples=30, expert_iterations=2,
+    peds=4, shards=1, obstacle_shards=1, obstacles=3, sparse_shards=1, sparse_obstacles=4,
+    sparse_peds=2, trials_per_shard=1, seed=7, workers=2, expert_samples=30, expert_iterations=2,
 )  # fmt: skip
 
 
@@ -142,6 +142,21 @@ def test_mirror_reflects_a_scene_across_the_robot_axis():
     np.testing.assert_array_equal(coeffs2[0, 1], -np.ones(11))
 
 
+def test_obstacle_ahead_needs_a_blocked_way_and_a_clear_side():
+    pillar = np.full(1080, 30.0)
+    pillar[535:546] = 2.1  # a 0.4 m arc 2.1 m straight ahead
+    wall = pillar.copy()
+    wall[380:700] = 2.1 / np.cos(np.deg2rad(0.25 * np.arange(-160, 160)))  # across, +-1.8 m
+    beside = np.full(1080, 30.0)
+    beside[600:606] = 2.0  # 15 degrees to the left, 0.5 m off the axis: not in the way
+    maps = np.stack(
+        [occupancy_map(s).reshape(-1) for s in (pillar, wall, beside, np.full(1080, 30.0))]
+    )
+    packed = np.packbits(maps, axis=1)
+    np.testing.assert_array_equal(obstacle_ahead(packed), [True, False, False, False])
+    np.testing.assert_array_equal(obstacle_ahead(packed, chunk=3), [True, False, False, False])
+
+
 def test_occupancy_map_puts_a_return_in_its_cell():
     scan = np.full(1080, 30.0)
     scan[540] = 2.05  # straight ahead
@@ -230,7 +245,9 @@ def tiny_data(tmp_path_factory):
 
 def test_collection_summary_and_resume(tiny_data):
     out, summary = tiny_data
-    assert summary["shards"] == 2 and summary["trials"] == 2
+    assert summary["shards"] == 3 and summary["trials"] == 3
+    assert [k["shards"] for k in summary["by_kind"].values()] == [1, 1, 1]
+    assert sum(k["samples"] for k in summary["by_kind"].values()) == summary["samples"]
     assert summary["samples"] == len(load_shards(out).coeffs) > 0
     assert 0.0 < summary["hours_driven"] and 0.0 <= summary["expert_success_rate"] <= 1.0
     stamp = (out / "shard_00000.npz").stat().st_mtime_ns
@@ -271,7 +288,8 @@ def test_tiny_training_run_end_to_end(tiny_data, tmp_path):
     train_vqvae.main([*common, "--epochs", "3", "--batch-size", "64"])  # resumes for one more
     assert len((tmp_path / "curves" / "vqvae.csv").read_text().splitlines()) == 4
     weights = tmp_path / "cs.pt"
-    train_pixelcnn.main([*common, "--epochs", "1", "--val-scenes", "4", "--weights", str(weights)])
+    train_pixelcnn.main([*common, "--epochs", "1", "--val-scenes", "4", "--weights", str(weights),
+                         "--obstacle-weight", "4"])  # fmt: skip
     assert (tmp_path / "curves" / "pixelcnn.png").is_file()
     planner = CrowdSurferPlanner(weights=weights)
     assert planner.meta["train_samples"] > 0 and planner.meta["pixelcnn"]["epoch"] == 1

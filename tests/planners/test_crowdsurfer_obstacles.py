@@ -64,8 +64,17 @@ def test_impossible_count_is_a_clear_error(lobby):
 
 
 def test_obstacle_shards_drive_in_the_changed_map(lobby):
-    cfg = collect.CollectSettings(shards=2, obstacle_shards=1, obstacles=3, peds=0)
+    cfg = collect.CollectSettings(
+        shards=2, obstacle_shards=1, obstacles=3, peds=6, sparse_shards=1, sparse_obstacles=5,
+        sparse_peds=2,
+    )  # fmt: skip
     plain, changed = collect.make_env(cfg, 1), collect.make_env(cfg, 2)
-    assert not plain.changed_map and plain.world == lobby
+    assert not plain.changed_map and plain.world == lobby and plain.num_pedestrians == 6
     assert changed.changed_map and len(changed.world.unmapped_obstacles) == 3
+    assert changed.num_pedestrians == 6
     assert collect.make_env(cfg, 2).world == changed.world  # from the shard's seed
+    sparse = collect.make_env(cfg, 3)
+    assert sparse.changed_map and len(sparse.world.unmapped_obstacles) == 5
+    assert sparse.num_pedestrians == 2
+    assert [collect.shard_kind(cfg, i) for i in range(4)] == [
+        "plain", "plain", "obstacle", "sparse_obstacle"]  # fmt: skip

@@ -13,7 +13,11 @@ before the window end, so the data holds no driving that led into a collision.
 
 Shards from number `shards` on (`obstacle_shards` of them) add `obstacles` unmapped obstacles on
 likely paths (`obstacles.py`), placed from the shard's seed; the global plan ignores them, so
-there the expert shows how to leave the path and pass an obstacle.
+there the expert shows how to leave the path and pass an obstacle. The last `sparse_shards`
+shards place `sparse_obstacles` obstacles among only `sparse_peds` pedestrians, and each trial
+drives the route an obstacle was placed on, so it has to leave the path to pass it. In the full
+crowd with random trials a pedestrian is nearly always close by and the robot seldom meets an
+obstacle, so a clear view of one ahead (the expert passing it on one side or the other) is rare.
 
 Work is split into shards (one env seed and a fixed number of trials each), written atomically
 as ``shard_NNNNN.npz``; a rerun skips finished shards, so collection resumes where it stopped.
@@ -36,6 +40,8 @@ from ..options import parse_settings
 HORIZON = 5.0  # s of driven trajectory per sample
 COLLISION_MARGIN = 2.0  # s of driving before a collision that no sample may contain
 DEGREE = 10
+PLACEMENT_ATTEMPTS = 3  # of placing a shard's obstacles, each continuing the shard's rng
+ROUTE_END_CLEARANCE = 1.0  # m from a sparse shard's trial start or goal to any obstacle
 
 
 @dataclass(frozen=True)
@@ -46,6 +52,9 @@ class CollectSettings:
     shards: int = 96
     obstacle_shards: int = 40
     obstacles: int = 8
+    sparse_shards: int = 24
+    sparse_obstacles: int = 16
+    sparse_peds: int = 5
     trials_per_shard: int = 8
     seed: int = 1000
     workers: int = 2
@@ -76,19 +85,61 @@ def window_starts(num_poses: int, steps: int, outcome: str | None, control_perio
     return range(0, max(last + 1, 0))
 
 
+SHARD_KINDS = ("plain", "obstacle", "sparse_obstacle")
+
+
+def shard_kind(cfg: CollectSettings, shard: int) -> str:
+    """Which of `SHARD_KINDS` shard number `shard` is (they are numbered in that order)."""
+    if shard < cfg.shards:
+        return "plain"
+    return "obstacle" if shard < cfg.shards + cfg.obstacle_shards else "sparse_obstacle"
+
+
 def make_env(cfg: CollectSettings, shard: int):
+    return make_trials(cfg, shard)[0]
+
+
+def make_trials(cfg: CollectSettings, shard: int):
+    """The env of shard `shard` and, for sparse obstacle shards, the reset options of each trial
+    (start and goal of the route an obstacle was placed on; None: random trials)."""
     from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv, resolve_world
 
-    from .obstacles import with_path_obstacles
+    from .obstacles import reach, with_path_obstacles
 
-    world, changed = resolve_world(cfg.world), shard >= cfg.shards
-    if changed:
+    world, kind = resolve_world(cfg.world), shard_kind(cfg, shard)
+    peds, obstacles = {
+        "plain": (cfg.peds, 0), "obstacle": (cfg.peds, cfg.obstacles),
+        "sparse_obstacle": (cfg.sparse_peds, cfg.sparse_obstacles),
+    }[kind]  # fmt: skip
+    routes = ()
+    if obstacles:
         rng = np.random.default_rng(env_seed(cfg, shard))
-        world = with_path_obstacles(world, rng, cfg.obstacles)
-    return CrowdNavEnv(
-        world=world, num_pedestrians=cfg.peds, global_plan=True, changed_map=changed,
+        for attempt in range(PLACEMENT_ATTEMPTS):
+            try:  # a crowded draw can leave no room for the last few; draw again from rng
+                world, routes = with_path_obstacles(world, rng, obstacles)
+                break
+            except ValueError:
+                if attempt == PLACEMENT_ATTEMPTS - 1:
+                    raise
+    env = CrowdNavEnv(
+        world=world, num_pedestrians=peds, global_plan=True, changed_map=kind != "plain",
         control_period=cfg.control_period,
     )  # fmt: skip
+    if kind != "sparse_obstacle":
+        return env, None
+    # A later obstacle may have been placed on an earlier route's end; such routes are skipped.
+    centres = np.array([o.center for o in world.unmapped_obstacles])
+    sizes = np.array([reach(o) for o in world.unmapped_obstacles])
+
+    def clear(p: np.ndarray) -> bool:
+        return bool(np.all(np.hypot(*(centres - p).T) - sizes >= ROUTE_END_CLEARANCE))
+
+    # Facing the route's end: the trial's first seconds go to the obstacle, not to turning.
+    trials = [{"start": (*a, float(np.arctan2(*(b - a)[::-1]))), "goal": tuple(b)}
+              for a, b in routes if clear(a) and clear(b)]  # fmt: skip
+    if not trials:
+        raise ValueError(f"shard {shard}: every obstacle route starts or ends at an obstacle")
+    return env, [trials[k % len(trials)] for k in range(cfg.trials_per_shard)]
 
 
 def make_expert(cfg: CollectSettings):
@@ -109,18 +160,20 @@ def collect_shard(settings: CollectSettings, shard: int) -> dict:
     from ..features import FeatureBuilder
 
     cfg = settings
-    env = make_env(cfg, shard)
+    env, routes = make_trials(cfg, shard)
     expert = make_expert(cfg)
     builder = FeatureBuilder(cfg.control_period)
     steps = int(round(HORIZON / cfg.control_period))
     rows: dict[str, list] = {"occupancy": [], "pedestrians": [], "heading": [], "coeffs": []}
     outcomes: list[str] = []
     driven = 0
-    obs, info = env.reset(seed=env_seed(cfg, shard))
     for trial in range(cfg.trials_per_shard):
-        if trial:
+        options = dict(routes[trial]) if routes else {}
+        if not trial:
+            obs, info = env.reset(seed=env_seed(cfg, shard), options=options)
+        else:
             keep = outcomes[-1] not in ("pedestrian_collision", "static_collision")
-            obs, info = env.reset(options={"keep_crowd": True} if keep else None)
+            obs, info = env.reset(options={**options, "keep_crowd": True} if keep else options)
         expert.reset({"seed": expert_seed(cfg, shard, trial)})
         builder.reset()
         feats, poses = [], [info["pose"].copy()]
@@ -168,16 +221,27 @@ def shard_stats(path: Path) -> dict:
         return json.loads(str(data["stats"]))
 
 
-def summarise(out: Path, settings: CollectSettings) -> dict:
-    stats = [shard_stats(p) for p in sorted(out.glob("shard_*.npz"))]
+def _totals(stats: list[dict], control_period: float) -> dict:
     total = {k: sum(s[k] for s in stats) for k in stats[0] if k != "shard"} if stats else {}
-    trials = max(total.get("trials", 0), 1)
-    summary = {
-        "settings": asdict(settings),
+    return {
         "shards": len(stats),
         **total,
-        "hours_driven": total.get("steps", 0) * settings.control_period / 3600.0,
-        "expert_success_rate": total.get("successes", 0) / trials,
+        "hours_driven": total.get("steps", 0) * control_period / 3600.0,
+        "expert_success_rate": total.get("successes", 0) / max(total.get("trials", 0), 1),
+    }
+
+
+def summarise(out: Path, settings: CollectSettings) -> dict:
+    stats = [shard_stats(p) for p in sorted(out.glob("shard_*.npz"))]
+    by_kind = {
+        kind: _totals([s for s in stats if shard_kind(settings, s["shard"]) == kind],
+                      settings.control_period)
+        for kind in SHARD_KINDS
+    }  # fmt: skip
+    summary = {
+        "settings": asdict(settings),
+        **_totals(stats, settings.control_period),
+        "by_kind": by_kind,
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
@@ -188,7 +252,7 @@ def collect(settings: CollectSettings) -> dict:
 
     out = Path(settings.out)
     out.mkdir(parents=True, exist_ok=True)
-    total = settings.shards + settings.obstacle_shards
+    total = settings.shards + settings.obstacle_shards + settings.sparse_shards
     todo = [i for i in range(total) if not (out / f"shard_{i:05d}.npz").exists()]
     if todo:
         with ProcessPoolExecutor(settings.workers) as pool:

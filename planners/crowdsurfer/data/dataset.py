@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..features import MAP_SIZE
+from ..features import MAP_CELL, MAP_RADIUS, MAP_SIZE
 
 
 @dataclass
@@ -47,6 +47,26 @@ def split(data: ExpertData, val_every: int = 10) -> tuple[ExpertData, ExpertData
     correlated neighbouring windows of one drive never sit on both sides."""
     val = data.shard % val_every == 0
     return data.subset(np.flatnonzero(~val)), data.subset(np.flatnonzero(val))
+
+
+def _cells(lo: float, hi: float) -> slice:
+    """Map rows (robot-frame x) or columns (y) covering [lo, hi) metres."""
+    return slice(int(round((lo + MAP_RADIUS) / MAP_CELL)), int(round((hi + MAP_RADIUS) / MAP_CELL)))
+
+
+def obstacle_ahead(occupancy: np.ndarray, chunk: int = 4096) -> np.ndarray:
+    """(N,) bool: something occupies the robot's way 1.5-3.5 m ahead (within 0.3 m of its axis)
+    while a band 0.8-1.6 m to at least one side stays clear 1-4 m ahead: an obstacle the expert
+    has to pass on one side. ``occupancy`` is bit-packed as in `ExpertData`."""
+    out = np.zeros(len(occupancy), bool)
+    for i in range(0, len(occupancy), chunk):
+        occ = np.unpackbits(occupancy[i : i + chunk], axis=1)[:, : MAP_SIZE * MAP_SIZE]
+        occ = occ.reshape(-1, MAP_SIZE, MAP_SIZE).astype(bool)
+        way = occ[:, _cells(1.5, 3.5), _cells(-0.3, 0.3)].any(axis=(1, 2))
+        left = occ[:, _cells(1.0, 4.0), _cells(0.8, 1.6)].any(axis=(1, 2))
+        right = occ[:, _cells(1.0, 4.0), _cells(-1.6, -0.8)].any(axis=(1, 2))
+        out[i : i + chunk] = way & ~(left & right)
+    return out
 
 
 def mirror(occupancy, pedestrians, heading, coeffs):

@@ -26,18 +26,30 @@ SPACING = 3.0
 WAYPOINT_GAP = 1.5
 
 
+Route = tuple[np.ndarray, np.ndarray]  # start and end point of the path an obstacle sits on
+
+
 def path_obstacles(
     world: World, rng: np.random.Generator, count: int, max_tries: int | None = None
 ) -> tuple[Obstacle, ...]:
     """`count` random discs and boxes, each placed on the prior-map path between a random pair of
     free points (a few metres from both ends), never where it would close a passage; at most
     `max_tries` (default 100 per obstacle) candidate places are tried."""
+    return obstacles_on_routes(world, rng, count, max_tries)[0]
+
+
+def obstacles_on_routes(
+    world: World, rng: np.random.Generator, count: int, max_tries: int | None = None
+) -> tuple[tuple[Obstacle, ...], tuple[Route, ...]]:
+    """`path_obstacles` and, for each obstacle, the route (start, end) whose prior-map path it
+    was placed on: a trial driven along it has to leave the path to pass the obstacle."""
     grid = OccupancyGrid.from_world(world, 0.05)
     free, planner = FreeSpace(world, clearance=0.5), GlobalPlanner(world)
     keep_off = [(w.x, w.y) for w in world.waypoints] + [g.spawn for g in world.groups]
     keep_off.append((world.robot_start.x, world.robot_start.y))
     placed: list[Obstacle] = []
     centres: list[np.ndarray] = []
+    routes: list[Route] = []
     for _ in range(100 * count if max_tries is None else max_tries):
         if len(placed) == count:
             break
@@ -56,14 +68,19 @@ def path_obstacles(
             continue
         placed.append(obstacle)
         centres.append(centre)
+        routes.append((np.asarray(a, float), np.asarray(b, float)))
     if len(placed) < count:
         raise ValueError(f"could place only {len(placed)} of {count} obstacles in {world.name!r}")
-    return tuple(placed)
+    return tuple(placed), tuple(routes)
 
 
-def with_path_obstacles(world: World, rng: np.random.Generator, count: int) -> World:
-    """`world` whose unmapped obstacles are `count` new ones from `path_obstacles`."""
-    return dataclasses.replace(world, unmapped_obstacles=path_obstacles(world, rng, count))
+def with_path_obstacles(
+    world: World, rng: np.random.Generator, count: int
+) -> tuple[World, tuple[Route, ...]]:
+    """`world` whose unmapped obstacles are `count` new ones from `obstacles_on_routes`, and
+    their routes."""
+    obstacles, routes = obstacles_on_routes(world, rng, count)
+    return dataclasses.replace(world, unmapped_obstacles=obstacles), routes
 
 
 def reach(obstacle: Obstacle) -> float:
