@@ -24,7 +24,7 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
-from .data.dataset import load_shards, obstacle_ahead, split
+from .data.dataset import load_shards, split
 from .models import ConditionalPixelCNN, PerceptionNet, TrajectoryVQVAE
 from .options import parse_settings
 from .training import (
@@ -53,9 +53,6 @@ class PixelcnnSettings:
     layers: int = 5
     epochs: int = 12
     batch_size: int = 128
-    # Samples with an obstacle to pass ahead (`obstacle_ahead`) are drawn this many times as
-    # often as the others (1: plain shuffling); the epoch keeps the training set's size.
-    obstacle_weight: float = 1.0
     lr: float = 1e-3
     weight_decay: float = 1e-5
     val_best_of: int = 50
@@ -123,10 +120,6 @@ def main(argv: list[str] | None = None) -> None:
 
     train, val = split(load_shards(s.data))
     print(f"{len(train)} training and {len(val)} validation samples")
-    if not s.obstacle_weight > 0.0:
-        raise SystemExit(f"obstacle_weight must be > 0, got {s.obstacle_weight}")
-    weights = 1.0 + (s.obstacle_weight - 1.0) * obstacle_ahead(train.occupancy)
-    draw = weights / weights.sum()
     P = position_matrix()
 
     torch.manual_seed(s.seed)
@@ -156,10 +149,7 @@ def main(argv: list[str] | None = None) -> None:
         t0 = time.perf_counter()
         perception.train()
         prior.train()
-        if s.obstacle_weight == 1.0:
-            order = rng.permutation(len(train))
-        else:
-            order = rng.choice(len(train), size=len(train), p=draw)
+        order = rng.permutation(len(train))
         sums, batches = np.zeros(2), 0
         for i in range(0, len(order), s.batch_size):
             idx = order[i : i + s.batch_size]

@@ -248,6 +248,7 @@ def test_collection_summary_and_resume(tiny_data):
     assert summary["shards"] == 3 and summary["trials"] == 3
     assert [k["shards"] for k in summary["by_kind"].values()] == [1, 1, 1]
     assert sum(k["samples"] for k in summary["by_kind"].values()) == summary["samples"]
+    assert 0 <= summary["obstacle_ahead"] <= summary["samples"]
     assert summary["samples"] == len(load_shards(out).coeffs) > 0
     assert 0.0 < summary["hours_driven"] and 0.0 <= summary["expert_success_rate"] <= 1.0
     stamp = (out / "shard_00000.npz").stat().st_mtime_ns
@@ -288,8 +289,7 @@ def test_tiny_training_run_end_to_end(tiny_data, tmp_path):
     train_vqvae.main([*common, "--epochs", "3", "--batch-size", "64"])  # resumes for one more
     assert len((tmp_path / "curves" / "vqvae.csv").read_text().splitlines()) == 4
     weights = tmp_path / "cs.pt"
-    train_pixelcnn.main([*common, "--epochs", "1", "--val-scenes", "4", "--weights", str(weights),
-                         "--obstacle-weight", "4"])  # fmt: skip
+    train_pixelcnn.main([*common, "--epochs", "1", "--val-scenes", "4", "--weights", str(weights)])
     assert (tmp_path / "curves" / "pixelcnn.png").is_file()
     planner = CrowdSurferPlanner(weights=weights)
     assert planner.meta["train_samples"] > 0 and planner.meta["pixelcnn"]["epoch"] == 1
@@ -398,11 +398,6 @@ def test_registered_lazily_without_importing_torch(tmp_path):
     subprocess.run([sys.executable, "-c", code], check=True, cwd=tmp_path)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known shortfall of the shipped prior (docs/crowdsurfer.md, Diversity): its samples "
-    "follow the global path into a pillar the path runs through instead of around both sides",
-)
 def test_shipped_prior_passes_an_obstacle_on_both_sides():
     """The diversity figure's scene: the trained prior proposes both ways round the pillar."""
     sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))

@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from ..options import parse_settings
+from .dataset import obstacle_ahead
 
 HORIZON = 5.0  # s of driven trajectory per sample
 COLLISION_MARGIN = 2.0  # s of driving before a collision that no sample may contain
@@ -216,11 +217,6 @@ def collect_shard(settings: CollectSettings, shard: int) -> dict:
     return stats
 
 
-def shard_stats(path: Path) -> dict:
-    with np.load(path, allow_pickle=False) as data:  # stats: a JSON string
-        return json.loads(str(data["stats"]))
-
-
 def _totals(stats: list[dict], control_period: float) -> dict:
     total = {k: sum(s[k] for s in stats) for k in stats[0] if k != "shard"} if stats else {}
     return {
@@ -232,7 +228,13 @@ def _totals(stats: list[dict], control_period: float) -> dict:
 
 
 def summarise(out: Path, settings: CollectSettings) -> dict:
-    stats = [shard_stats(p) for p in sorted(out.glob("shard_*.npz"))]
+    stats = []
+    for path in sorted(out.glob("shard_*.npz")):
+        with np.load(path, allow_pickle=False) as data:  # stats: a JSON string
+            shard = json.loads(str(data["stats"]))
+            # Samples with an obstacle to pass ahead: what the obstacle shards are for.
+            shard["obstacle_ahead"] = int(obstacle_ahead(data["occupancy"]).sum())
+        stats.append(shard)
     by_kind = {
         kind: _totals([s for s in stats if shard_kind(settings, s["shard"]) == kind],
                       settings.control_period)
