@@ -1,4 +1,5 @@
-"""scripts/soak.py: a few simulated seconds end to end, its detectors, its argument errors."""
+"""scripts/soak.py and its per-step monitor (sim/invariants.py): a few simulated seconds end
+to end, the detectors, the argument errors."""
 
 import importlib.util
 import json
@@ -10,6 +11,7 @@ import numpy as np
 import pytest
 
 import crowdnav_bench  # noqa: F401 - registers the env ids
+from crowdnav_bench.sim.invariants import Monitor, outside_extent, solid_crossings
 from crowdnav_bench.world.geometry import obstacle_geometry, signed_distance, wall_quads
 from crowdnav_bench.world.schema import DiscObstacle, Extent, Wall
 
@@ -58,18 +60,18 @@ def test_short_soak_writes_every_check_and_figure(soak, tmp_path, capsys):
     assert "hospital" in printed and "no_tunnelling" in printed
 
 
-def test_solid_crossings_flags_segments_through_walls_and_discs(soak):
+def test_solid_crossings_flags_segments_through_walls_and_discs():
     wall = Wall(((2.0, 0.0), (2.0, 10.0)), 0.2)  # solid for 1.9 <= x <= 2.1
     geometry = obstacle_geometry([DiscObstacle((5.0, 5.0), 0.5)], wall_quads(wall))
     p0 = np.array([[1.5, 5], [1.5, 5], [2.5, 3], [4.0, 5], [4.0, 6], [1.0, 1], [5.0, 5.2]])
     p1 = np.array([[2.5, 5], [1.8, 5], [2.6, 3], [6.0, 5], [6.0, 6], [3.0, 2], [5.0, 5.3]])
-    crossed = soak.solid_crossings(p0, p1, geometry)
+    crossed = solid_crossings(p0, p1, geometry)
     # through the wall; short of it; beside it; through the disc; past the disc; over the wall
     # at a slant; inside the disc throughout
     assert crossed.tolist() == [True, False, False, True, False, True, True]
     extent = Extent(0.0, 10.0, 0.0, 10.0)
     pos = np.array([[5, 5], [10.01, 5], [5, -0.01], [0, 10], [np.nan, 1]])
-    assert soak.outside_extent(pos, extent).tolist() == [False, True, True, False, True]
+    assert outside_extent(pos, extent).tolist() == [False, True, True, False, True]
 
 
 def free_wall_piece(world, geometry):
@@ -94,7 +96,7 @@ def test_monitor_flags_a_pedestrian_moved_through_a_wall(soak):
     extent = env.unwrapped.world.extent
     before = sim.ped_pos.copy()
     before[:3] = sides[0], (extent.xmax + 1.0, extent.ymin - 1.0), mid + 0.25 * normal
-    monitor = soak.Monitor(soak.SoakSettings(), env, before)
+    monitor = Monitor(soak.SoakSettings(), env, before)
     after = before.copy()
     after[0] = sides[1]  # through the wall in one step
     after[1] += (0.05, 0.0)  # still off the map
