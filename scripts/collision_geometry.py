@@ -45,8 +45,11 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=500)
     args = parser.parse_args()
 
-    env = CrowdNavEnv(world=args.world, num_pedestrians=args.peds)
     planner = make_planner(args.planner)
+    # Each planner runs at its own control period (DRL-VO refuses any but its 20 Hz).
+    env = CrowdNavEnv(
+        world=args.world, num_pedestrians=args.peds, control_period=float(planner.control_period)
+    )
     hits, outcomes = [], []
     for trial in range(args.trials):
         obs, _ = env.reset(seed=args.seed + trial)

@@ -31,7 +31,7 @@ import json
 import os
 import signal
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 import gymnasium as gym
@@ -52,6 +52,7 @@ from .reward import DrlVoReward
 from .weights import load_policy, save_policy_weights
 
 HERE = Path(__file__).resolve().parent
+WARM_STARTS = ("dagger", "weights", "pure_pursuit", "none")
 
 
 # ----------------------------------------------------------------------------- settings
@@ -91,8 +92,9 @@ class TrainSettings:
     log_std_init: float = -1.5
     # Warm start of a fresh run (a resume keeps its own policy): "dagger" loads
     # `warm_start_weights` (default <out_dir>/checkpoints/drl_vo_dagger.pt, written by
-    # imitation.py), "pure_pursuit" clones pure pursuit here with the bc_* settings, "none"
-    # starts PPO from a random policy.
+    # imitation.py), "weights" loads the policy file `warm_start_weights` names (e.g. the
+    # shipped weights, to fine-tune them), "pure_pursuit" clones pure pursuit here with the bc_*
+    # settings, "none" starts PPO from a random policy.
     warm_start: str = "dagger"
     warm_start_weights: str | None = None
     bc_steps: int = 40_000
@@ -109,6 +111,7 @@ class TrainSettings:
     # checkpoints/drl_vo_best_validated.pt, the history in state.json's "validations".
     validate_every: int = 0
     validate_episodes: int = 30
+    validation_seed: int = 5000  # first reset of the validation chain (--validate too)
     curve_window: int = 100  # episodes in the rolling success rate
     # One thread: on a shared 2-core machine a second OpenMP thread mostly spin-waits for a busy
     # core (measured: an update batch took 4x the CPU time and 7x the wall time with two).
@@ -124,10 +127,10 @@ class TrainSettings:
             raise ValueError("n_steps * num_envs must be a positive multiple of batch_size")
         if self.network not in ("light", "paper"):
             raise ValueError(f"network must be 'light' or 'paper', got {self.network!r}")
-        if self.warm_start not in ("dagger", "pure_pursuit", "none"):
-            raise ValueError(
-                f"warm_start must be 'dagger', 'pure_pursuit' or 'none', got {self.warm_start!r}"
-            )
+        if self.warm_start not in WARM_STARTS:
+            raise ValueError(f"warm_start must be one of {WARM_STARTS}, got {self.warm_start!r}")
+        if self.warm_start == "weights" and not self.warm_start_weights:
+            raise ValueError("warm_start='weights' needs warm_start_weights (a policy .pt file)")
 
 
 def paths(s: TrainSettings) -> dict[str, Path]:
@@ -244,14 +247,16 @@ def collect_expert(s: TrainSettings) -> dict[str, np.ndarray]:
 
 def warm_start(model, s: TrainSettings) -> None:
     """Give a fresh PPO model its starting policy (see `TrainSettings.warm_start`)."""
-    if s.warm_start == "dagger":
+    if s.warm_start in ("dagger", "weights"):
         path = paths(s)["dagger"]
         if not path.exists():
-            raise FileNotFoundError(
-                f"warm start {path} is missing: run `python -m "
-                "crowdnav_bench.baselines.drl_vo.imitation` first, or choose "
+            hint = (
+                "run `python -m crowdnav_bench.baselines.drl_vo.imitation` first, or choose "
                 "warm_start='pure_pursuit' or 'none'"
+                if s.warm_start == "dagger"
+                else "warm_start_weights must name an existing policy file"
             )
+            raise FileNotFoundError(f"warm start {path} is missing: {hint}")
         cloned, meta = load_policy(path)
         if meta["network"] != s.network:
             raise ValueError(f"{path} holds a {meta['network']!r} network, not {s.network!r}")
@@ -422,16 +427,21 @@ def validate(weights: list[str], episodes: int, s: TrainSettings = TrainSettings
 
     The rolling training success is measured with sampled actions over a window that spans
     several policy versions, so the shipped weights are chosen with this instead: for every
-    file the same chain of ``episodes`` trials (training settings, running crowd, seed 5000).
+    file the same chain of ``episodes`` trials (training settings, running crowd, first reset
+    seeded with ``s.validation_seed``, 5000 by default). An entry that is not a ``.pt`` file is
+    taken as a registered planner's name (e.g. ``pure_pursuit``), for reference figures.
     """
+    from crowdnav_bench.planning import make_planner
+
     from .planner import DrlVoPlanner
 
     results = {}
     for path in weights:
         env = make_raw_env(s)
-        planner, outcomes = DrlVoPlanner(weights=path), []
+        planner = DrlVoPlanner(weights=path) if path.endswith(".pt") else make_planner(path)
+        outcomes = []
         for i in range(episodes):
-            obs, _ = env.reset(seed=5000) if i == 0 else env.reset()
+            obs, _ = env.reset(seed=s.validation_seed) if i == 0 else env.reset()
             planner.reset({**env.unwrapped.env_info(), "seed": i})
             while True:
                 obs, _, terminated, truncated, info = env.step(planner.act(obs))
@@ -458,16 +468,44 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--snapshot-dir", help="also write the policy here at every checkpoint")
     parser.add_argument("--validate-every", type=int, default=0, metavar="STEPS",
                         help="validate the deterministic policy every STEPS env steps")  # fmt: skip
-    parser.add_argument("--validate", nargs="+", metavar="WEIGHTS", help="score weight files")
+    parser.add_argument("--validate", nargs="+", metavar="WEIGHTS",
+                        help="score weight files (.pt) or registered planners by name")  # fmt: skip
     parser.add_argument("--episodes", type=int, default=50, help="episodes for --validate")
+    parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                        help="override a TrainSettings field, e.g. learning_rate=3e-5")  # fmt: skip
     args = parser.parse_args(argv)
+    s = TrainSettings(max_hours=args.hours, total_timesteps=args.timesteps,
+                      network=args.network, out_dir=args.out_dir,
+                      snapshot_dir=args.snapshot_dir, validate_every=args.validate_every,
+                      **parse_overrides(args.set))  # fmt: skip
     if args.validate:
-        validate(args.validate, args.episodes)
+        validate(args.validate, args.episodes, s)
         return
-    train(TrainSettings(max_hours=args.hours, total_timesteps=args.timesteps,
-                        network=args.network, out_dir=args.out_dir,
-                        snapshot_dir=args.snapshot_dir,
-                        validate_every=args.validate_every))  # fmt: skip
+    train(s)
+
+
+def parse_overrides(items: list[str]) -> dict:
+    """``FIELD=VALUE`` strings -> TrainSettings keyword arguments, typed like the field."""
+    known = {f.name: f for f in fields(TrainSettings) if f.name != "extra"}
+    out: dict = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or name not in known:
+            raise SystemExit(f"--set {item!r}: expected FIELD=VALUE, FIELD one of {sorted(known)}")
+        field_type, default = str(known[name].type), known[name].default
+        try:
+            if text.lower() == "none" and "None" in field_type:
+                out[name] = None
+            elif field_type.startswith("float"):
+                out[name] = float(text)
+            elif field_type.startswith("int"):
+                out[name] = int(text)
+            else:
+                out[name] = text
+        except ValueError:
+            msg = f"--set {item!r}: {text!r} does not read as {field_type} (default {default!r})"
+            raise SystemExit(msg) from None
+    return out
 
 
 if __name__ == "__main__":

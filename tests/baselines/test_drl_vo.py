@@ -38,7 +38,7 @@ from crowdnav_bench.baselines.drl_vo.reward import (  # noqa: E402
     rotation_reward,
     vo_heading,
 )
-from crowdnav_bench.baselines.drl_vo.train import TrainSettings, train  # noqa: E402
+from crowdnav_bench.baselines.drl_vo.train import TrainSettings, train, validate  # noqa: E402
 from crowdnav_bench.baselines.drl_vo.weights import (  # noqa: E402
     DrlVoWeightsError,
     build_policy,
@@ -222,6 +222,13 @@ def test_learn_smoke_checkpoints_validates_and_resumes(tmp_path):
     assert (tmp_path / "learning_curve.png").exists()
     train(tiny_settings(tmp_path, 384))  # resumes: one more rollout of 128 steps
     assert checksum_problem(checkpoint) is None  # the sidecar follows every checkpoint
+
+
+def test_validation_scores_planners_by_name_on_a_seeded_chain():
+    s = tiny_settings("unused", 0)  # validation writes nothing
+    first = validate(["pure_pursuit"], 3, s)["pure_pursuit"]
+    assert sum(first.values()) == 3
+    assert validate(["pure_pursuit"], 3, s)["pure_pursuit"] == first  # same seed, same chain
 
 
 def test_resume_loads_the_checkpoint_as_ppo_load_does_without_unpickling(tmp_path, monkeypatch):

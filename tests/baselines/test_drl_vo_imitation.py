@@ -18,6 +18,7 @@ from crowdnav_bench.baselines.drl_vo.imitation import (  # noqa: E402
 from crowdnav_bench.baselines.drl_vo.train import (  # noqa: E402
     TrainSettings,
     make_raw_env,
+    parse_overrides,
     train,
 )
 from crowdnav_bench.baselines.drl_vo.weights import load_policy  # noqa: E402
@@ -115,3 +116,22 @@ def test_a_missing_dagger_warm_start_says_how_to_make_it(tmp_path):
         train(s)
     with pytest.raises(ValueError, match="warm_start must be"):
         replace(s, warm_start="bc")
+    with pytest.raises(ValueError, match="needs warm_start_weights"):
+        replace(s, warm_start="weights", warm_start_weights=None)
+    with pytest.raises(FileNotFoundError, match=r"nope\.pt is missing: warm_start_weights must"):
+        train(replace(s, warm_start="weights"))
+
+
+def test_set_overrides_are_typed_like_the_settings_fields():
+    got = parse_overrides(
+        ["learning_rate=3e-5", "n_steps=2048", "target_kl=none", "warm_start=weights"]
+    )
+    assert got == {"learning_rate": 3e-5, "n_steps": 2048, "target_kl": None,
+                   "warm_start": "weights"}  # fmt: skip
+    assert isinstance(got["n_steps"], int)
+    with pytest.raises(SystemExit, match="FIELD one of"):
+        parse_overrides(["no_such_field=1"])
+    with pytest.raises(SystemExit, match="FIELD=VALUE"):
+        parse_overrides(["learning_rate"])
+    with pytest.raises(SystemExit, match="'2.5' does not read as int"):
+        parse_overrides(["n_steps=2.5"])
