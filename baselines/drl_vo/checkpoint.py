@@ -13,7 +13,7 @@ import numpy as np
 
 from crowdnav_bench.artifacts import verify_artifact
 
-from .network import policy_kwargs
+from .network import DrlVoPolicy, policy_kwargs
 from .preprocess import observation_space
 
 if TYPE_CHECKING:
@@ -44,13 +44,14 @@ def load_checkpoint(path: Path, state: dict, s: TrainSettings, env=None):
     is part of the checkpoint's run).
     """
     from stable_baselines3 import PPO
-    from stable_baselines3.common.policies import MultiInputActorCriticPolicy
 
     check_checkpoint(path)
     stored = state.get("settings", {})  # the network the checkpoint was trained with
+    # Runs from before the mean bound stored no "bounded_mean" and trained without it.
+    network, bounded = stored.get("network", s.network), stored.get("bounded_mean", False)
     rebuilt = {
-        "policy_class": MultiInputActorCriticPolicy,  # what "MultiInputPolicy" resolves to
-        "policy_kwargs": {**policy_kwargs(stored.get("network", s.network)),
+        "policy_class": DrlVoPolicy,  # "MultiInputPolicy" before the mean bound: the same
+        "policy_kwargs": {**policy_kwargs(network, bounded),
                           "log_std_init": stored.get("log_std_init", s.log_std_init)},
         "observation_space": observation_space(),
         "action_space": gym.spaces.Box(-1.0, 1.0, (2,), np.float32),  # DrlVoAction's

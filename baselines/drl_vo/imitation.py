@@ -177,7 +177,7 @@ def behaviour_clone(policy, data: dict[str, np.ndarray], *, epochs: int, batch: 
             obs = {"image": torch.as_tensor(images), "goal": torch.as_tensor(data["goal"][idx])}
             features = policy.extract_features(obs, policy.features_extractor)
             latent_pi, latent_vf = policy.mlp_extractor(features)
-            mean = policy.action_net(latent_pi)
+            mean = policy.mean_actions(latent_pi)
             value = policy.value_net(latent_vf).squeeze(1)
             loss_pi = torch.mean((mean - actions[idx]) ** 2)
             loss_vf = torch.mean((value - returns[idx]) ** 2)

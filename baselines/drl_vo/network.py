@@ -10,13 +10,15 @@
   metre of the pedestrian map and two stacked scans of the scan map.
 
 The policy head is [256] and the value head [128] in both cases (the paper's sizes), set in
-`policy_kwargs`.
+`policy_kwargs`; `DrlVoPolicy` is SB3's dict-observation actor-critic with an optional bounded
+mean.
 """
 
 from __future__ import annotations
 
 import gymnasium as gym
 import torch
+from stable_baselines3.common.policies import MultiInputActorCriticPolicy
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
@@ -115,8 +117,35 @@ class DrlVoLight(BaseFeaturesExtractor):
 NETWORKS: dict[str, type[BaseFeaturesExtractor]] = {"light": DrlVoLight, "paper": DrlVoResNet}
 
 
-def policy_kwargs(network: str = "light") -> dict:
-    """SB3 ``policy_kwargs`` for a DRL-VO policy: extractor, [256] policy and [128] value heads."""
+class DrlVoPolicy(MultiInputActorCriticPolicy):
+    """SB3's actor-critic for dict observations; with ``bounded_mean`` the Gaussian's mean is
+    tanh of the action head's output.
+
+    SB3 clips sampled actions to the [-1, 1] box but leaves the mean unbounded. PPO on DRL-VO's
+    reward pushed the speed mean past 1 (full speed) in 45 % of the steps of a shipped policy;
+    there every sample clips to full speed, so the policy no longer tries slower speeds and
+    cannot learn to brake again. A bounded mean stays inside the box, and half the samples
+    around it fall inside too. Without ``bounded_mean`` this is exactly "MultiInputPolicy", and
+    the state dict is the same either way.
+    """
+
+    def __init__(self, *args, bounded_mean: bool = False, **kwargs):
+        self.bounded_mean = bool(bounded_mean)
+        super().__init__(*args, **kwargs)
+
+    def mean_actions(self, latent_pi: torch.Tensor) -> torch.Tensor:
+        mean = self.action_net(latent_pi)
+        return torch.tanh(mean) if self.bounded_mean else mean
+
+    def _get_action_dist_from_latent(self, latent_pi: torch.Tensor):
+        return self.action_dist.proba_distribution(self.mean_actions(latent_pi), self.log_std)
+
+    def _get_constructor_parameters(self) -> dict:
+        return {**super()._get_constructor_parameters(), "bounded_mean": self.bounded_mean}
+
+
+def policy_kwargs(network: str = "light", bounded_mean: bool = False) -> dict:
+    """SB3 ``policy_kwargs`` for a `DrlVoPolicy`: extractor, [256] policy and [128] value heads."""
     if network not in NETWORKS:
         raise ValueError(f"network must be one of {sorted(NETWORKS)}, got {network!r}")
     return {
@@ -124,4 +153,5 @@ def policy_kwargs(network: str = "light") -> dict:
         "features_extractor_kwargs": {"features_dim": FEATURES_DIM},
         "net_arch": {"pi": [256], "vf": [128]},
         "activation_fn": nn.ReLU,
+        "bounded_mean": bounded_mean,
     }

@@ -6,6 +6,7 @@ records the learning curve and checkpoints, resume. Run
     python -m crowdnav_bench.baselines.drl_vo.train            # resumes if a checkpoint exists
     python -m crowdnav_bench.baselines.drl_vo.train --hours 2.5
     python -m crowdnav_bench.baselines.drl_vo.train --validate a.pt b.pt   # pick weights
+    python -m crowdnav_bench.baselines.drl_vo.train --set learning_rate=5e-5  # any setting
 
 Files (under baselines/drl_vo/):
 * ``checkpoints/drl_vo_latest.zip`` - the full PPO model (policy, value, optimizer state), with
@@ -17,11 +18,12 @@ Files (under baselines/drl_vo/):
 * ``weights/drl_vo.pt`` - the planner's weights: a candidate picked with ``--validate``.
 * ``learning_curve.csv`` / ``learning_curve.png`` - one row per PPO update.
 
-Warm start: a fresh run starts PPO from the DAgger policy that ``imitation.py`` fits to the
-``priest`` planner's commands (``checkpoints/drl_vo_dagger.pt``); ``warm_start="pure_pursuit"``
-instead clones the ``pure_pursuit`` baseline here, on states visited with noise injected into
-its commands, value head included. DRL-VO's public code likewise starts PPO from a supervised
-pre-trained model.
+Warm start: a fresh run clones the ``pure_pursuit`` baseline (``warm_start="pure_pursuit"``,
+on states visited with noise injected into its commands, value head included) and starts PPO
+from the clone; ``"dagger"`` starts from the policy ``imitation.py`` fits to the ``priest``
+planner's commands, ``"weights"`` from any policy file. DRL-VO's public code likewise starts
+PPO from a supervised pre-trained model. The policy's Gaussian mean is tanh-bounded
+(``bounded_mean``, see `network.DrlVoPolicy`).
 """
 
 from __future__ import annotations
@@ -46,7 +48,7 @@ from .actions import DrlVoAction
 from .checkpoint import check_checkpoint, load_checkpoint
 from .curve import append_curve_row, plot_curve, truncate_curve
 from .imitation import behaviour_clone, record_episodes
-from .network import policy_kwargs
+from .network import DrlVoPolicy, policy_kwargs
 from .preprocess import DrlVoObservation
 from .reward import DrlVoReward
 from .weights import load_policy, save_policy_weights
@@ -71,6 +73,9 @@ class TrainSettings:
     seed: int = 0
     # network
     network: str = "light"  # or "paper" (ResNet-style; about 30x slower per forward pass)
+    # tanh-bounded Gaussian mean (network.DrlVoPolicy): without it PPO drove the speed mean
+    # past full speed, where sampled actions all clip to 1 and braking is never tried again.
+    bounded_mean: bool = True
     # PPO (DRL-VO's heads). A low learning rate, so the first updates do not undo the warm
     # start (the pure-pursuit run of 2026-12-14 used 1e-4, later 3e-4, without a clear gain).
     learning_rate: float = 1e-4
@@ -95,7 +100,7 @@ class TrainSettings:
     # imitation.py), "weights" loads the policy file `warm_start_weights` names (e.g. the
     # shipped weights, to fine-tune them), "pure_pursuit" clones pure pursuit here with the bc_*
     # settings, "none" starts PPO from a random policy.
-    warm_start: str = "dagger"
+    warm_start: str = "pure_pursuit"
     warm_start_weights: str | None = None
     bc_steps: int = 40_000
     bc_noise: float = 0.15  # std of the noise added to executed expert commands ([-1, 1] units)
@@ -260,6 +265,11 @@ def warm_start(model, s: TrainSettings) -> None:
         cloned, meta = load_policy(path)
         if meta["network"] != s.network:
             raise ValueError(f"{path} holds a {meta['network']!r} network, not {s.network!r}")
+        if meta["bounded_mean"] != s.bounded_mean:
+            raise ValueError(
+                f"{path} was fitted with bounded_mean={meta['bounded_mean']}, the settings ask "
+                f"for {s.bounded_mean}: its actions would change; set bounded_mean to match"
+            )
         model.policy.load_state_dict(cloned.state_dict())
     elif s.warm_start == "pure_pursuit":
         behaviour_clone(
@@ -400,11 +410,12 @@ def train(s: TrainSettings) -> None:
         print(f"[resume] {model.num_timesteps} steps from {files['checkpoint']}", flush=True)
     else:
         model = PPO(
-            "MultiInputPolicy", venv, learning_rate=s.learning_rate, n_steps=s.n_steps,
+            DrlVoPolicy, venv, learning_rate=s.learning_rate, n_steps=s.n_steps,
             batch_size=s.batch_size, n_epochs=s.n_epochs, gamma=s.gamma,
             gae_lambda=s.gae_lambda, clip_range=s.clip_range, ent_coef=s.ent_coef,
             vf_coef=s.vf_coef, max_grad_norm=s.max_grad_norm, target_kl=s.target_kl,
-            policy_kwargs={**policy_kwargs(s.network), "log_std_init": s.log_std_init},
+            policy_kwargs={**policy_kwargs(s.network, s.bounded_mean),
+                           "log_std_init": s.log_std_init},
             seed=seed, device="cpu", verbose=0,
         )  # fmt: skip
         if s.warm_start != "none":
@@ -496,13 +507,15 @@ def parse_overrides(items: list[str]) -> dict:
         try:
             if text.lower() == "none" and "None" in field_type:
                 out[name] = None
+            elif field_type == "bool":
+                out[name] = {"true": True, "false": False}[text.lower()]
             elif field_type.startswith("float"):
                 out[name] = float(text)
             elif field_type.startswith("int"):
                 out[name] = int(text)
             else:
                 out[name] = text
-        except ValueError:
+        except (KeyError, ValueError):
             msg = f"--set {item!r}: {text!r} does not read as {field_type} (default {default!r})"
             raise SystemExit(msg) from None
     return out

@@ -18,7 +18,7 @@ from gymnasium import spaces
 
 from crowdnav_bench.artifacts import load_weight_file, record_checksum
 
-from .network import policy_kwargs
+from .network import DrlVoPolicy, policy_kwargs
 from .preprocess import observation_space
 
 FORMAT = "crowdnav_bench.drl_vo.policy/1"
@@ -34,27 +34,27 @@ class DrlVoWeightsError(RuntimeError):
 
 
 def save_policy_weights(policy, path: str | os.PathLike, network: str, meta: dict) -> None:
+    """The policy's tensors, network name and mean bound, with ``meta``, written atomically."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     # No copies: tensors the policy shares (its features extractor appears under three names)
     # keep one storage, so the file holds each weight once.
     state = {k: v.detach().cpu() for k, v in policy.state_dict().items()}
-    payload = {"format": FORMAT, "network": network, "state_dict": state, "meta": dict(meta)}
+    payload = {"format": FORMAT, "network": network, "state_dict": state, "meta": dict(meta),
+               "bounded_mean": bool(getattr(policy, "bounded_mean", False))}  # fmt: skip
     tmp = path.with_suffix(".tmp")
     torch.save(payload, tmp)
     os.replace(tmp, path)  # a reader never sees half a file
     record_checksum(path)
 
 
-def build_policy(network: str):
+def build_policy(network: str, bounded_mean: bool = False) -> DrlVoPolicy:
     """An untrained SB3 actor-critic policy with DRL-VO's spaces and heads."""
-    from stable_baselines3.common.policies import MultiInputActorCriticPolicy
-
-    return MultiInputActorCriticPolicy(
+    return DrlVoPolicy(
         observation_space(),
         spaces.Box(-1.0, 1.0, (2,), np.float32),
         lr_schedule=lambda _: 0.0,
-        **policy_kwargs(network),
+        **policy_kwargs(network, bounded_mean),
     )
 
 
@@ -65,7 +65,8 @@ def load_policy(path: str | os.PathLike | None = None) -> tuple[Any, dict]:
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise DrlVoWeightsError(f"{path} is not a DRL-VO weight file ({FORMAT}); {REGENERATE}")
     try:
-        policy = build_policy(str(payload["network"]))
+        # Files written before the mean bound existed have no "bounded_mean": unbounded.
+        policy = build_policy(str(payload["network"]), payload.get("bounded_mean", False) is True)
         policy.load_state_dict(payload["state_dict"], strict=True)
     except (KeyError, ValueError, RuntimeError) as exc:
         raise DrlVoWeightsError(
@@ -73,4 +74,5 @@ def load_policy(path: str | os.PathLike | None = None) -> tuple[Any, dict]:
             f"({' '.join(str(exc).split()[:24])} ...); {REGENERATE}"
         ) from exc
     policy.set_training_mode(False)
-    return policy, dict(payload.get("meta", {}), network=payload["network"])
+    meta = dict(payload.get("meta", {}), network=payload["network"])
+    return policy, {**meta, "bounded_mean": policy.bounded_mean}

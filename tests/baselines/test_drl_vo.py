@@ -290,7 +290,7 @@ def test_weights_round_trip_and_deterministic_planner(tmp_path):
     path = tmp_path / "w.pt"
     save_policy_weights(policy, path, "light", {"timesteps": 7})
     loaded, meta = load_policy(path)
-    assert meta == {"timesteps": 7, "network": "light"}
+    assert meta == {"timesteps": 7, "network": "light", "bounded_mean": False}
     for a, b in zip(policy.state_dict().values(), loaded.state_dict().values(), strict=True):
         assert torch.equal(a, b)
     planner = DrlVoPlanner(weights=path)
@@ -302,6 +302,53 @@ def test_weights_round_trip_and_deterministic_planner(tmp_path):
     np.testing.assert_array_equal(planner.act(obs), [v, w])
     with pytest.raises(ValueError, match="control period"):
         planner.reset({**ENV_INFO, "control_period": 0.1})
+
+
+def test_bounded_mean_stays_in_the_action_box_and_round_trips(tmp_path):
+    obs = {"image": torch.zeros(4, 3, 80, 80), "goal": torch.tensor([[1.0, 0.0]] * 4)}
+    policies = {bounded: build_policy("light", bounded) for bounded in (False, True)}
+    policies[True].load_state_dict(policies[False].state_dict())  # the same tensors
+    for policy in policies.values():
+        with torch.no_grad():
+            policy.action_net.bias.fill_(3.0)  # a head that asks for far past full speed
+    means = {}
+    for bounded, policy in policies.items():
+        with torch.no_grad():
+            means[bounded] = policy.get_distribution(obs).distribution.mean
+    assert (means[False] > 1.5).all()  # unbounded: outside the box, every sample clips to 1
+    assert (means[True] < 1.0).all() and (means[True] > 0.99).all()
+    torch.testing.assert_close(means[True], torch.tanh(means[False]))
+    path = tmp_path / "bounded.pt"
+    save_policy_weights(policies[True], path, "light", {})
+    loaded, meta = load_policy(path)
+    assert meta["bounded_mean"] and loaded.bounded_mean
+    with torch.no_grad():
+        torch.testing.assert_close(loaded.get_distribution(obs).distribution.mean, means[True])
+    # A file from before the bound (no "bounded_mean" key) loads unbounded.
+    payload = torch.load(path, weights_only=True)
+    del payload["bounded_mean"]
+    torch.save(payload, path)
+    record_checksum(path)
+    assert load_policy(path)[0].bounded_mean is False
+
+
+def test_action_stats_script_sees_a_saturated_speed_mean(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "scripts" / "drl_vo_action_stats.py"
+    spec = importlib.util.spec_from_file_location("drl_vo_action_stats", script)
+    stats = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(stats)
+    for bounded in (False, True):
+        policy = build_policy("light", bounded)
+        with torch.no_grad():
+            policy.action_net.bias.copy_(torch.tensor([3.0, 0.0]))  # full speed ahead
+        path = tmp_path / f"bounded_{bounded}.pt"
+        save_policy_weights(policy, path, "light", {})
+        a0 = stats.speed_means(str(path), episodes=1, seed=3)
+        assert len(a0) > 10
+        assert (a0 > 1.0).all() if not bounded else ((a0 < 1.0) & (a0 > 0.9)).all()
 
 
 def test_missing_and_corrupt_weights_give_clear_errors(tmp_path):

@@ -21,7 +21,11 @@ from crowdnav_bench.baselines.drl_vo.train import (  # noqa: E402
     parse_overrides,
     train,
 )
-from crowdnav_bench.baselines.drl_vo.weights import load_policy  # noqa: E402
+from crowdnav_bench.baselines.drl_vo.weights import (  # noqa: E402
+    build_policy,
+    load_policy,
+    save_policy_weights,
+)
 
 TINY_ENV = {"num_pedestrians": 5, "max_goal_distance": 8.0, "time_limit": 3.0}
 
@@ -94,7 +98,8 @@ def test_dagger_rounds_resume_repeat_and_warm_start_ppo(tmp_path):
     # PPO starts from the DAgger policy, with its own exploration noise.
     ppo = TrainSettings(
         **TINY_ENV, num_envs=1, n_steps=64, batch_size=64, n_epochs=1, total_timesteps=64,
-        curve_window=1, warm_start_weights=str(out), out_dir=str(tmp_path / "ppo"),
+        curve_window=1, warm_start="dagger", warm_start_weights=str(out), bounded_mean=False,
+        out_dir=str(tmp_path / "ppo"),
         snapshot_dir=str(tmp_path / "snapshots"),
     )  # fmt: skip
     train(ppo)
@@ -110,7 +115,7 @@ def test_dagger_rounds_resume_repeat_and_warm_start_ppo(tmp_path):
 def test_a_missing_dagger_warm_start_says_how_to_make_it(tmp_path):
     s = TrainSettings(
         **TINY_ENV, num_envs=1, n_steps=64, batch_size=64, total_timesteps=64,
-        warm_start_weights=str(tmp_path / "nope.pt"), out_dir=str(tmp_path),
+        warm_start="dagger", warm_start_weights=str(tmp_path / "nope.pt"), out_dir=str(tmp_path),
     )  # fmt: skip
     with pytest.raises(FileNotFoundError, match=r"nope\.pt is missing: run .*imitation"):
         train(s)
@@ -120,6 +125,10 @@ def test_a_missing_dagger_warm_start_says_how_to_make_it(tmp_path):
         replace(s, warm_start="weights", warm_start_weights=None)
     with pytest.raises(FileNotFoundError, match=r"nope\.pt is missing: warm_start_weights must"):
         train(replace(s, warm_start="weights"))
+    unbounded = tmp_path / "unbounded.pt"
+    save_policy_weights(build_policy("light"), unbounded, "light", {})
+    with pytest.raises(ValueError, match="fitted with bounded_mean=False, the settings ask"):
+        train(replace(s, warm_start="weights", warm_start_weights=str(unbounded)))
 
 
 def test_set_overrides_are_typed_like_the_settings_fields():
