@@ -15,6 +15,7 @@ import argparse
 import statistics
 import tempfile
 import time
+from dataclasses import replace
 
 import numpy as np
 import torch
@@ -79,12 +80,13 @@ def bench_training(updates: int) -> None:
     from crowdnav_bench.baselines.drl_vo.train import TrainSettings, train
 
     with tempfile.TemporaryDirectory() as out:
-        s = TrainSettings(warm_start="none", out_dir=out, total_timesteps=2048 * updates)
+        s = TrainSettings(warm_start="none", out_dir=out, validate_every=0)
+        steps = s.n_steps * s.num_envs * updates
         t = time.perf_counter()
-        train(s)
+        train(replace(s, total_timesteps=steps))
         wall = time.perf_counter() - t
     print(f"PPO training ({s.num_envs} envs, {s.n_steps * s.num_envs} steps x {s.n_epochs} "
-          f"epochs per update, {s.network} network): {2048 * updates / wall:.0f} env steps/s "
+          f"epochs per update, {s.network} network): {steps / wall:.0f} env steps/s "
           f"over {updates} updates, start-up included")  # fmt: skip
 
 

@@ -77,10 +77,11 @@ class TrainSettings:
     # past full speed, where sampled actions all clip to 1 and braking is never tried again.
     bounded_mean: bool = True
     # PPO (DRL-VO's heads). A low learning rate, so the first updates do not undo the warm
-    # start (the pure-pursuit run of 2026-12-14 used 1e-4, later 3e-4, without a clear gain).
-    learning_rate: float = 1e-4
-    n_steps: int = 1024  # per env; 2048 samples per update
-    batch_size: int = 256
+    # start (the runs of 2026-12-14/15 used 1e-4, once 3e-4, without a clear gain), and 4096
+    # samples per update for a steadier gradient (the shipped run of 2026-12-15 used both).
+    learning_rate: float = 5e-5
+    n_steps: int = 2048  # per env; 4096 samples per update
+    batch_size: int = 512
     n_epochs: int = 5
     # The public code's 0.99 looks about 5 s ahead at 20 Hz; with it the dense progress terms
     # of a fast approach outweighed the collision penalty. 0.995 looks about 10 s ahead.
@@ -102,9 +103,9 @@ class TrainSettings:
     # settings, "none" starts PPO from a random policy.
     warm_start: str = "pure_pursuit"
     warm_start_weights: str | None = None
-    bc_steps: int = 40_000
+    bc_steps: int = 80_000
     bc_noise: float = 0.15  # std of the noise added to executed expert commands ([-1, 1] units)
-    bc_epochs: int = 6
+    bc_epochs: int = 8
     bc_batch: int = 256
     bc_lr: float = 1e-3
     # run control
@@ -114,8 +115,8 @@ class TrainSettings:
     # Every `validate_every` env steps (0: never) the deterministic policy drives the
     # --validate chain's first `validate_episodes` trials; the best is kept as
     # checkpoints/drl_vo_best_validated.pt, the history in state.json's "validations".
-    validate_every: int = 0
-    validate_episodes: int = 30
+    validate_every: int = 60_000
+    validate_episodes: int = 50
     validation_seed: int = 5000  # first reset of the validation chain (--validate too)
     curve_window: int = 100  # episodes in the rolling success rate
     # One thread: on a shared 2-core machine a second OpenMP thread mostly spin-waits for a busy
@@ -477,7 +478,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--network", choices=("light", "paper"), default="light")
     parser.add_argument("--out-dir", default=str(HERE))
     parser.add_argument("--snapshot-dir", help="also write the policy here at every checkpoint")
-    parser.add_argument("--validate-every", type=int, default=0, metavar="STEPS",
+    parser.add_argument("--validate-every", type=int, default=TrainSettings.validate_every,
+                        metavar="STEPS",
                         help="validate the deterministic policy every STEPS env steps")  # fmt: skip
     parser.add_argument("--validate", nargs="+", metavar="WEIGHTS",
                         help="score weight files (.pt) or registered planners by name")  # fmt: skip
