@@ -17,7 +17,8 @@ import numpy as np
 import torch
 
 from crowdnav_bench.baselines.drl_vo.planner import DrlVoPlanner
-from crowdnav_bench.baselines.drl_vo.train import TrainSettings, make_raw_env
+from crowdnav_bench.baselines.drl_vo.train import TrainSettings
+from crowdnav_bench.baselines.drl_vo.training_env import make_raw_env
 
 
 def speed_means(path: str, episodes: int, seed: int) -> np.ndarray:

@@ -119,7 +119,8 @@ def _round_weights(s: ImitationSettings, r: int) -> Path:
 def record_shard(s: ImitationSettings, r: int, k: int) -> tuple[Path, list[str], float]:
     """One shard of round r, written atomically; the driver is round r - 1's policy."""
     from .planner import DrlVoPlanner
-    from .train import TrainSettings, make_raw_env
+    from .train import TrainSettings
+    from .training_env import make_raw_env
 
     torch.set_num_threads(1)
     started = time.time()

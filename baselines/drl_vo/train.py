@@ -1,7 +1,7 @@
 """Train DRL-VO with stable-baselines3 PPO in Lobby (35 pedestrians, random start/goal pairs).
 
-Read top to bottom: settings, envs, warm start, PPO with a callback that
-records the learning curve and checkpoints, resume. Run
+Read top to bottom: settings, warm start, PPO with a callback that records the learning curve
+and checkpoints, resume, validation (the training env is in ``training_env.py``). Run
 
     python -m crowdnav_bench.baselines.drl_vo.train            # resumes if a checkpoint exists
     python -m crowdnav_bench.baselines.drl_vo.train --hours 2.5
@@ -36,21 +36,17 @@ import time
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 import torch
 
 from crowdnav_bench.artifacts import checksum_path, record_checksum
 from crowdnav_bench.baselines.classical import PurePursuitPlanner
-from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 
-from .actions import DrlVoAction
 from .checkpoint import check_checkpoint, load_checkpoint
 from .curve import append_curve_row, plot_curve, truncate_curve
 from .imitation import behaviour_clone, record_episodes
 from .network import DrlVoPolicy, policy_kwargs
-from .preprocess import DrlVoObservation
-from .reward import DrlVoReward
+from .training_env import make_raw_env, make_vec_env
 from .weights import load_policy, save_policy_weights
 
 HERE = Path(__file__).resolve().parent
@@ -152,84 +148,6 @@ def paths(s: TrainSettings) -> dict[str, Path]:
         "curve_csv": out / "learning_curve.csv",
         "curve_png": out / "learning_curve.png",
     }
-
-
-# ----------------------------------------------------------------------------- envs
-class ContinuingCrowd(gym.Wrapper):
-    """Episodes as in the evaluator: the crowd keeps running from one trial to the next.
-
-    A fresh env reset respawns the crowd at its spawn points, which is not what the robot meets
-    in the evaluator's 20 successive goals. Here most episodes keep the running crowd and start
-    where the last one ended; after a failure the robot restarts at the goal it failed to reach
-    (the evaluator's rule), unless a pedestrian stands there. Every `fresh_every` episodes, and
-    whenever a reset passes explicit options or a seed, the env is reset normally.
-    """
-
-    def __init__(self, env: gym.Env, fresh_every: int):
-        super().__init__(env)
-        self.fresh_every = fresh_every
-        self._count = 0
-        self._last: tuple[str | None, np.ndarray, float] | None = None
-
-    def reset(self, *, seed=None, options=None):
-        self._count += 1
-        base = self.env.unwrapped
-        if seed is not None or options or self._last is None or self._count % self.fresh_every == 0:
-            obs, info = self.env.reset(seed=seed, options=options)
-        else:
-            outcome, goal, yaw = self._last
-            keep: dict = {"keep_crowd": True}
-            if outcome != "success":
-                clear = base.cfg.robot.radius + base.cfg.crowd.radius + 0.3
-                peds = np.asarray(base.sim.ped_pos, np.float64).reshape(-1, 2)
-                if len(peds) and np.hypot(*(peds - goal).T).min() < clear:
-                    self._last = None
-                    return self.reset()
-                keep["start"] = (float(goal[0]), float(goal[1]), yaw)
-            obs, info = self.env.reset(options=keep)
-        self._last = None
-        return obs, info
-
-    def step(self, action):
-        obs, reward, terminated, truncated, info = self.env.step(action)
-        if terminated or truncated:
-            self._last = (info["outcome"], info["goal_world"].copy(), float(info["pose"][2]))
-        return obs, reward, terminated, truncated, info
-
-
-def make_raw_env(s: TrainSettings) -> DrlVoReward:
-    """The env with DRL-VO's reward, raw observations and physical actions."""
-    env = CrowdNavEnv(
-        s.world,
-        num_pedestrians=s.num_pedestrians,
-        control_period=s.control_period,
-        min_goal_distance=s.min_goal_distance,
-        max_goal_distance=s.max_goal_distance,
-        time_limit=s.time_limit,
-        goal_tolerance=s.goal_tolerance,
-    )
-    if s.fresh_crowd_every > 1:
-        env = ContinuingCrowd(env, s.fresh_crowd_every)
-    return DrlVoReward(env)
-
-
-def make_env(s: TrainSettings):
-    """The training env: reward, observation and action wrappers, episode statistics."""
-    from stable_baselines3.common.monitor import Monitor
-
-    return Monitor(DrlVoAction(DrlVoObservation(make_raw_env(s))), info_keywords=("outcome",))
-
-
-def make_vec_env(s: TrainSettings, seed: int):
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
-
-    factories = [lambda: make_env(s) for _ in range(s.num_envs)]
-    if s.num_envs == 1:
-        venv = DummyVecEnv(factories)
-    else:
-        venv = SubprocVecEnv(factories, start_method="fork")
-    venv.seed(seed)
-    return venv
 
 
 # ----------------------------------------------------------------------------- warm start

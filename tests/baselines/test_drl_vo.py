@@ -384,7 +384,7 @@ def test_registered_lazily_without_importing_torch(tmp_path):
 
 
 def test_continuing_crowd_keeps_the_crowd_between_episodes():
-    from crowdnav_bench.baselines.drl_vo.train import ContinuingCrowd
+    from crowdnav_bench.baselines.drl_vo.training_env import ContinuingCrowd
 
     # No pedestrians, so a restart spot is never blocked; every episode times out (a failure).
     base = CrowdNavEnv("lobby", num_pedestrians=0, control_period=0.05, time_limit=0.2)

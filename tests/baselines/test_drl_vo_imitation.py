@@ -17,10 +17,10 @@ from crowdnav_bench.baselines.drl_vo.imitation import (  # noqa: E402
 )
 from crowdnav_bench.baselines.drl_vo.train import (  # noqa: E402
     TrainSettings,
-    make_raw_env,
     parse_overrides,
     train,
 )
+from crowdnav_bench.baselines.drl_vo.training_env import make_raw_env  # noqa: E402
 from crowdnav_bench.baselines.drl_vo.weights import (  # noqa: E402
     build_policy,
     load_policy,
