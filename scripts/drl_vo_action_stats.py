@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-import torch
 
 from crowdnav_bench.baselines.drl_vo.planner import DrlVoPlanner
 from crowdnav_bench.baselines.drl_vo.train import TrainSettings
@@ -29,13 +28,9 @@ def speed_means(path: str, episodes: int, seed: int) -> np.ndarray:
         obs, _ = env.reset(seed=seed) if i == 0 else env.reset()
         planner.reset({**env.unwrapped.env_info(), "seed": i})
         while True:
-            net_obs = planner._prep(obs)
-            with torch.inference_mode():
-                batch = {k: torch.as_tensor(v)[None] for k, v in net_obs.items()}
-                mean = planner.policy.get_distribution(batch).distribution.mean[0].numpy()
-            means.append(float(mean[0]))
-            # The planner's own command: the mean clipped to the box and scaled.
-            obs, _, terminated, truncated, _ = env.step(planner._scaler.to_robot(mean))
+            command = planner.act(obs)
+            means.append(float(planner.debug["policy_mean"][0]))
+            obs, _, terminated, truncated, _ = env.step(command)
             if terminated or truncated:
                 break
     return np.asarray(means)

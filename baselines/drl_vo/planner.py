@@ -49,7 +49,8 @@ class DrlVoPlanner:
         with torch.inference_mode():
             batch = {k: torch.as_tensor(v)[None] for k, v in net_obs.items()}
             action = self.policy._predict(batch, deterministic=True)[0].numpy()
-        self.debug = {"subgoal": net_obs["goal"] * self._prep.cfg.goal_scale}
+        # policy_mean: the Gaussian's mean in [-1, 1] units before clipping (past 1 = saturated).
+        self.debug = {"subgoal": net_obs["goal"] * self._prep.cfg.goal_scale, "policy_mean": action}
         return self._scaler.to_robot(action)
 
 

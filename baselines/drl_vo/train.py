@@ -144,7 +144,7 @@ def paths(s: TrainSettings) -> dict[str, Path]:
         # candidates like this one with --validate and copied by hand.
         "best": out / "checkpoints" / "drl_vo_best.pt",
         "validated": out / "checkpoints" / "drl_vo_best_validated.pt",
-        "dagger": Path(s.warm_start_weights or out / "checkpoints" / "drl_vo_dagger.pt"),
+        "warm_start": Path(s.warm_start_weights or out / "checkpoints" / "drl_vo_dagger.pt"),
         "curve_csv": out / "learning_curve.csv",
         "curve_png": out / "learning_curve.png",
     }
@@ -172,7 +172,7 @@ def collect_expert(s: TrainSettings) -> dict[str, np.ndarray]:
 def warm_start(model, s: TrainSettings) -> None:
     """Give a fresh PPO model its starting policy (see `TrainSettings.warm_start`)."""
     if s.warm_start in ("dagger", "weights"):
-        path = paths(s)["dagger"]
+        path = paths(s)["warm_start"]
         if not path.exists():
             hint = (
                 "run `python -m crowdnav_bench.baselines.drl_vo.imitation` first, or choose "
@@ -405,10 +405,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
                         help="override a TrainSettings field, e.g. learning_rate=3e-5")  # fmt: skip
     args = parser.parse_args(argv)
-    s = TrainSettings(max_hours=args.hours, total_timesteps=args.timesteps,
-                      network=args.network, out_dir=args.out_dir,
-                      snapshot_dir=args.snapshot_dir, validate_every=args.validate_every,
-                      **parse_overrides(args.set))  # fmt: skip
+    flags = {"max_hours": args.hours, "total_timesteps": args.timesteps, "network": args.network,
+             "out_dir": args.out_dir, "snapshot_dir": args.snapshot_dir,
+             "validate_every": args.validate_every}  # fmt: skip
+    try:  # --set wins over the flag for the same field
+        s = TrainSettings(**{**flags, **parse_overrides(args.set)})
+    except ValueError as exc:
+        raise SystemExit(f"bad training settings: {exc}") from None
     if args.validate:
         validate(args.validate, args.episodes, s)
         return

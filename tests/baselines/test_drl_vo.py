@@ -298,6 +298,9 @@ def test_weights_round_trip_and_deterministic_planner(tmp_path):
     obs = raw_obs(peds=[(3.0, 1.0, -0.5, 0.0)])
     v, w = planner.act(obs)
     assert 0.0 <= v <= 1.0 and -2.0 <= w <= 2.0
+    np.testing.assert_array_equal(  # the debug mean is what the command is made from
+        ActionScaler(ENV_INFO["robot"]).to_robot(planner.debug["policy_mean"]), [v, w]
+    )
     planner.reset(ENV_INFO)
     np.testing.assert_array_equal(planner.act(obs), [v, w])
     with pytest.raises(ValueError, match="control period"):

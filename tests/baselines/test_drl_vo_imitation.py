@@ -17,6 +17,7 @@ from crowdnav_bench.baselines.drl_vo.imitation import (  # noqa: E402
 )
 from crowdnav_bench.baselines.drl_vo.train import (  # noqa: E402
     TrainSettings,
+    main,
     parse_overrides,
     train,
 )
@@ -144,3 +145,6 @@ def test_set_overrides_are_typed_like_the_settings_fields():
         parse_overrides(["learning_rate"])
     with pytest.raises(SystemExit, match="'2.5' does not read as int"):
         parse_overrides(["n_steps=2.5"])
+    # A field that also has a flag (--hours) may be --set too; bad settings end in one line.
+    with pytest.raises(SystemExit, match="bad training settings: warm_start must be one of"):
+        main(["--set", "max_hours=0.5", "--set", "warm_start=bc", "--validate", "x.pt"])
