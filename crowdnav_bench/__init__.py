@@ -1,6 +1,6 @@
 """crowdnav_bench: a Gymnasium benchmark for robot navigation through dense crowds.
 
-Importing the package registers the env ids ``CrowdNav-<World>-v0``. It stays light: no torch,
+Importing the package registers the env ids ``CrowdNav-<World>-v1``. It stays light: no torch,
 and the simulator itself loads only when an env is made.
 """
 

@@ -89,7 +89,7 @@ def free_wall_piece(world, geometry):
 
 def test_monitor_flags_a_pedestrian_moved_through_a_wall(soak):
     """The per-step monitor (with its distance bounds) on a real env, positions set by hand."""
-    env = gym.make("CrowdNav-Hospital-v0", num_pedestrians=4)
+    env = gym.make("CrowdNav-Hospital-v1", num_pedestrians=4)
     obs, _ = env.reset(seed=0)
     sim = env.unwrapped.sim
     sides, mid, normal, thickness = free_wall_piece(env.unwrapped.world, sim.geometry)

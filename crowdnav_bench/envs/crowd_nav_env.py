@@ -87,12 +87,19 @@ class CrowdNavEnv(gym.Env):
 
     ## Rewards
     ``progress * (distance gained toward the goal) + time`` each step, plus ``goal`` on arrival
-    and ``collision`` on contact (see `RewardConfig`; defaults 1.0, -0.01, +10, -10).
+    and ``collision`` on the robot's own collision (see `RewardConfig`; defaults 1.0, -0.01,
+    +10, -10).
 
     ## Episode End
-    ``terminated`` when the robot is within ``goal_tolerance`` (0.5 m) of the goal or touches a
-    pedestrian, a wall or an obstacle; ``truncated`` when the trial time limit passes (default
-    ``60 s + 3 * global-path length / v_max``). ``info["outcome"]`` says which.
+    ``terminated`` when the robot is within ``goal_tolerance`` (0.5 m) of the goal, touches a
+    wall or an obstacle, or causes a pedestrian contact; ``truncated`` when the trial time limit
+    passes (default ``60 s + 3 * global-path length / v_max``). ``info["outcome"]`` says which.
+    Every robot-pedestrian contact is attributed at its first substep (crowdnav_bench.sim.contacts
+    has the rule): a robot-caused one ends the episode (outcome ``pedestrian_collision``), a
+    pedestrian-caused one (someone walking into a parked robot, or into its side or back) is
+    counted and the episode goes on. ``info["contacts"]`` lists the contacts that began in the
+    step (time, place, speeds, bearing, cause); ``info["trial_pedestrian_contacts"]`` counts the
+    pedestrian-caused ones of the trial so far.
 
     ## Arguments
     * ``world``: built-in name (lobby, cumberland, freiburg, autolab, square, hospital) or the
@@ -102,7 +109,8 @@ class CrowdNavEnv(gym.Env):
     * ``changed_map``: add the world's unmapped obstacles to the simulation; the global plan
       stays on the prior map.
     * ``control_period``: seconds per step (0.1); ``sim_config``: a `SimConfig` or dict of
-      overrides; ``goal_tolerance``; ``time_limit`` (seconds, None = from the path length);
+      overrides, e.g. ``{"crowd": {"robot_reaction": "pedsim", "radius": 0.25}}`` (the crowd's
+      reaction to the robot: invisible, pedsim, attentive (default) or wall); ``goal_tolerance``; ``time_limit`` (seconds, None = from the path length);
       ``min_goal_distance`` / ``max_goal_distance`` for random start/goal pairs;
       ``path_points`` / ``path_spacing``; ``reward``: a `RewardConfig`; ``render_mode``:
       ``"rgb_array"`` or None.
@@ -151,6 +159,7 @@ class CrowdNavEnv(gym.Env):
         self._path_world = np.zeros((0, 2))
         self.goal = np.zeros(2)
         self.trial_time = 0.0
+        self.trial_contacts = 0  # pedestrian-caused contacts in the current trial
         self.time_limit = 0.0
         self._prev_goal_dist = 0.0
 
@@ -262,6 +271,7 @@ class CrowdNavEnv(gym.Env):
         self._path = PathAhead(path, self.path_spacing, self.path_points)
         self.goal = goal
         self.trial_time = 0.0
+        self.trial_contacts = 0
         if self.time_limit_setting is not None:
             self.time_limit = float(self.time_limit_setting)
         else:
@@ -271,6 +281,7 @@ class CrowdNavEnv(gym.Env):
     def step(self, action):
         events = self.sim.step(action)
         self.trial_time = round(self.trial_time + self.cfg.control_period, 9)
+        self.trial_contacts += events.pedestrian_caused_contacts
         robot = self.sim.robot
         self._path.update(robot.x, robot.y)
         dist = self._goal_distance()
@@ -335,6 +346,8 @@ class CrowdNavEnv(gym.Env):
             "min_pedestrian_distance": self.sim.min_pedestrian_distance(),
             "pedestrian_collision": bool(events and events.pedestrian_collision),
             "static_collision": bool(events and events.static_collision),
+            "contacts": [c.to_dict() for c in events.contacts] if events else [],
+            "trial_pedestrian_contacts": self.trial_contacts,
         }
 
     @property

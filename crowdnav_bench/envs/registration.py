@@ -16,7 +16,9 @@ WORLD_IDS = {
     "Square": "square",
     "Hospital": "hospital",
 }
-VERSION = 0
+# v1 (2026-12-18): contacts attributed, pedestrian-caused ones do not end the episode, and
+# the crowd's default reaction to the robot is 'attentive' (v0: every contact ended it, 'pedsim').
+VERSION = 1
 
 
 def env_id(title: str) -> str:

@@ -31,6 +31,7 @@ DEFAULTS: dict[str, Any] = {
     "time_limit": None,
     "step_deadline": DEFAULT_STEP_DEADLINE,
     "planner_option": {},
+    "sim_option": {},
 }
 RESULT_OPTIONS = tuple(DEFAULTS)  # options that decide results; fixed for a resumed sweep
 
@@ -76,6 +77,9 @@ def build_parser() -> argparse.ArgumentParser:
         f"(default {DEFAULT_STEP_DEADLINE:g}; 0: no limit)")  # fmt: skip
     add("--planner-option", action="append", metavar="KEY=VALUE",
         help="planner setting (JSON value), repeatable; applies to every planner")  # fmt: skip
+    add("--sim-option", action="append", metavar="KEY=VALUE",
+        help="simulator setting (JSON value), dotted path into SimConfig, repeatable, e.g. "
+        "crowd.robot_reaction=pedsim or crowd.radius=0.25")  # fmt: skip
     add("--workers", type=int, default=1, help="parallel runs (default 1)")
     add("--executor", choices=("local", "ray"), default="local")
     add("--ray-address", help="Ray cluster address (default: start Ray on this machine)")
@@ -107,13 +111,47 @@ def parse_options(args: argparse.Namespace) -> dict[str, Any]:
             given[name] = getattr(args, name)
     if args.planner_option is not None:
         given["planner_option"] = dict(_key_value(kv) for kv in args.planner_option)
+    if args.sim_option is not None:
+        given["sim_option"] = dict(_key_value(kv, "--sim-option") for kv in args.sim_option)
     return given
 
 
-def _key_value(text: str) -> tuple[str, Any]:
+def sim_overrides(options: dict[str, Any]) -> dict[str, Any]:
+    """``{"crowd.radius": 0.25}`` -> ``{"crowd": {"radius": 0.25}}``, checked against SimConfig;
+    a key that names no setting is a UsageError naming it."""
+    from crowdnav_bench.sim.config import SimConfig, replace_nested
+
+    nested: dict[str, Any] = {}
+    for key, value in options.items():
+        *parents, leaf = key.split(".")
+        node = nested
+        for part in parents:
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise UsageError(f"--sim-option {key}: {part!r} is a value, not a group")
+        node[leaf] = value
+        try:  # one key at a time, so that the message names the key at fault
+            replace_nested(SimConfig(), **_nest(parents, leaf, value))
+        except (TypeError, ValueError) as exc:
+            raise UsageError(f"--sim-option {key}={value!r}: {str(exc).splitlines()[0]}") from exc
+    try:
+        replace_nested(SimConfig(), **nested).substeps  # noqa: B018 - checks the combination
+    except (TypeError, ValueError) as exc:
+        raise UsageError(f"--sim-option: {str(exc).splitlines()[0]}") from exc
+    return nested
+
+
+def _nest(parents: list[str], leaf: str, value: Any) -> dict[str, Any]:
+    node: dict[str, Any] = {leaf: value}
+    for part in reversed(parents):
+        node = {part: node}
+    return node
+
+
+def _key_value(text: str, flag: str = "--planner-option") -> tuple[str, Any]:
     key, sep, value = text.partition("=")
     if not sep or not key.strip():
-        raise UsageError(f"--planner-option takes KEY=VALUE, got {text!r}")
+        raise UsageError(f"{flag} takes KEY=VALUE, got {text!r}")
     try:
         return key.strip(), json.loads(value)
     except json.JSONDecodeError:
@@ -145,6 +183,7 @@ def validate(options: dict[str, Any], workers: int) -> dict[str, Any]:
         )
     if not 1 <= workers <= 1024:
         raise UsageError(f"--workers {workers} is out of range 1..1024")
+    sim_overrides(options["sim_option"])
     for planner in options["planner"]:
         _check_planner(planner, options["planner_option"])
     for world in options["world"]:
@@ -285,6 +324,7 @@ def _run(args, options: dict[str, Any], out: Path, stored: dict | None) -> int:
             goals=options["goals"], time_limit=options["time_limit"],
             step_deadline=options["step_deadline"] or None,
             planner_settings=options["planner_option"],
+            sim_overrides=sim_overrides(options["sim_option"]),
         )  # fmt: skip
         sweep = {"versions": versions(), "command": command_line(), "options": options,
                  "runs": [s.to_dict() for s in specs]}  # fmt: skip

@@ -1,7 +1,10 @@
 """Metrics of one trial, of one run (20 trials) and of a group of runs over seeds.
 
-Definitions (docs/evaluator.md): time, path length and speed average over successful trials
-only (the paper's convention); social metrics cover every trial; compute time is wall-clock
+Definitions (docs/evaluator.md): two success rates, the robot's own (``success_rate``: goal
+reached with no robot-caused or static collision, within the time limit) and the paper's
+(``paper_success_rate``: goal reached with no contact at all, whoever caused it), plus the
+pedestrian-caused contacts; time, path length and speed average over the robot's own successful
+trials (the paper's convention); social metrics cover every trial; compute time is wall-clock
 per `act` call, reported apart from everything else because it is the one measurement that
 cannot repeat bit for bit.
 """
@@ -31,9 +34,15 @@ class TrialMeter:
         self.min_gap = math.inf
         self.personal_time = 0.0
         self.compute_us: list[int] = []
+        self.contacts: list[dict[str, Any]] = []
         self.steps = 0
 
-    def step(self, pose: np.ndarray, min_gap: float, compute_s: float) -> None:
+    def step(
+        self, pose: np.ndarray, min_gap: float, compute_s: float, contacts: Sequence[dict] = ()
+    ) -> None:
+        """One control step: the pose after it, the smallest gap to a pedestrian, the planner's
+        wall time, and the contacts that began in it (``info["contacts"]``)."""
+        self.contacts.extend(contacts)
         self.path_length += math.hypot(pose[0] - self.prev[0], pose[1] - self.prev[1])
         self.rotation += abs(math.remainder(pose[2] - self.prev[2], 2 * math.pi))
         self.prev = np.asarray(pose, dtype=float).copy()
@@ -53,9 +62,13 @@ class TrialMeter:
 
     def record(self, outcome: str, trial_time: float, reason: str | None) -> dict[str, Any]:
         success = outcome == "success"
+        pedestrian_caused = sum(c["cause"] == "pedestrian" for c in self.contacts)
         return {
             "outcome": outcome,
             "success": success,
+            "paper_success": success and not self.contacts,
+            "pedestrian_contacts": pedestrian_caused,
+            "contacts": self.contacts,
             "reason": reason,
             "time": trial_time,
             "steps": self.steps,
@@ -84,10 +97,16 @@ def run_summary(trials: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     ]
     total_time = sum(t["time"] for t in trials)
     irregular = [t["path_irregularity"] for t in ok if t["path_irregularity"] is not None]
+    paper_ok = sum(t["paper_success"] for t in trials)
+    contacts = sum(t["pedestrian_contacts"] for t in trials)
     metrics = {
         "trials": len(trials),
         "successes": len(ok),
         "success_rate": len(ok) / len(trials) if trials else None,
+        "paper_successes": paper_ok,
+        "paper_success_rate": paper_ok / len(trials) if trials else None,
+        "pedestrian_caused_contacts": contacts,
+        "pedestrian_contacts_per_trial": contacts / len(trials) if trials else None,
         "avg_time": _mean([t["time"] for t in ok]),
         "avg_path_length": _mean([t["path_length"] for t in ok]),
         "avg_speed": _mean([t["speed"] for t in ok]),

@@ -1,8 +1,9 @@
 """The paper's protocol for one run: successive goals through a crowd that keeps running.
 
 Trial i drives from where trial i-1 ended to route goal i. A trial succeeds when the env
-reports the goal reached (within the goal tolerance) before any collision and within the time
-limit. After a failure the robot is put at the goal it failed to reach, keeping its heading,
+reports the goal reached (within the goal tolerance) before any robot-caused or static collision
+and within the time limit; pedestrian-caused contacts do not end it, they are counted (and a
+trial with none at all is also a success by the paper's stricter count). After a failure the robot is put at the goal it failed to reach, keeping its heading,
 and the next trial starts there; the crowd is never reset within a run. A planner that raises,
 runs past the spec's per-call deadline (``step_deadline``), or returns a command that is not two
 finite numbers, fails only the current trial (``planner_error``, the reason recorded).
@@ -169,19 +170,18 @@ def wait_until_clear(env, spot: tuple[float, float, float]) -> float:
     within `CLEAR_GAP` of the robot's disc at ``spot``, at most `CLEAR_WAIT` seconds.
 
     Teleporting the robot onto a pedestrian would count as that next trial's collision at its
-    first step, an artefact of the protocol rather than the planner's doing. Returns the wait.
+    first step, an artefact of the protocol rather than the planner's doing. The check reads
+    the simulator's true positions of everyone: the robot's tracks cover only the people near
+    where it waits, which can be 20 m from the spot. Returns the wait.
     """
-    obs, info = env.reset(options={"goal": spot[:2], "keep_crowd": True})
+    env.reset(options={"goal": spot[:2], "keep_crowd": True})
     waited, dt = 0.0, env.cfg.control_period
     reach = env.cfg.robot.radius + env.cfg.crowd.radius + CLEAR_GAP
     while waited < CLEAR_WAIT:
-        x, y, yaw = info["pose"]
-        rel = obs["pedestrians"][obs["pedestrians_mask"] > 0.5, :2].astype(np.float64)
-        c, s = math.cos(yaw), math.sin(yaw)
-        world = np.stack([x + c * rel[:, 0] - s * rel[:, 1], y + s * rel[:, 0] + c * rel[:, 1]], 1)
-        if not len(world) or np.hypot(*(world - spot[:2]).T).min() > reach:
+        people = env.sim.ped_pos
+        if not len(people) or np.hypot(*(people - spot[:2]).T).min() > reach:
             break
-        obs, _, _, _, info = env.step((0.0, 0.0))
+        env.step((0.0, 0.0))
         waited += dt
     return waited
 
@@ -209,7 +209,7 @@ def _run_trial(env, planner, obs, meter: TrialMeter, seed, step_deadline, record
         except (Exception, DeadlineExceeded) as exc:  # noqa: BLE001
             return meter.record("planner_error", env.trial_time, _failure(exc, "act"))
         obs, _, terminated, truncated, info = env.step(command)
-        meter.step(info["pose"], info["min_pedestrian_distance"], elapsed)
+        meter.step(info["pose"], info["min_pedestrian_distance"], elapsed, info["contacts"])
         if recorder is not None:
             recorder.log_step(env, obs, info, getattr(planner, "debug", None), elapsed)
         if terminated or truncated:

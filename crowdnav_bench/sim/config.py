@@ -10,6 +10,10 @@ import math
 from dataclasses import asdict, dataclass, field, fields, is_dataclass
 
 
+# The crowd's reaction to the robot: level name -> the code the social-force kernel takes.
+REACTIONS = {"invisible": 0, "pedsim": 1, "attentive": 2, "wall": 3}
+
+
 @dataclass(frozen=True)
 class RobotConfig:
     radius: float = 0.2
@@ -18,6 +22,10 @@ class RobotConfig:
     omega_max: float = 2.0  # rad/s
     accel_max: float = 1.0  # m/s^2, velocity smoother
     alpha_max: float = 4.0  # rad/s^2, velocity smoother
+
+    def __post_init__(self):
+        if not 0.05 <= self.radius <= 1.0:
+            raise ValueError(f"robot.radius must be 0.05..1.0 m, got {self.radius!r}")
 
 
 @dataclass(frozen=True)
@@ -61,12 +69,31 @@ class CrowdConfig:
     # trigonometry; at 1e-3 the skipped push is under 0.005 m/s^2 after the social factor).
     interaction_threshold: float = 1e-3
     update_period: float = 0.05  # s, social-force rate (PEDSIM runs at about 25 Hz)
-    react_to_robot: bool = True
+    # How pedestrians treat the robot: invisible | pedsim | attentive | wall (social_force.py
+    # says what each does; docs/evaluator.md has the table that chose the default).
+    robot_reaction: str = "attentive"
     robot_distance_scale: float = 0.5  # PEDSIM halves the distance to the robot
+    robot_yield_distance: float = 0.3  # m of gap within which "attentive" people stop closing in
+    robot_keep_off: float = 0.05  # m, decay length of the "attentive" push off the robot's disc
     stuck_time: float = 5.0  # s without 0.5 m progress toward the waypoint -> re-route
     stuck_progress: float = 0.5  # m
     mass: float = 80.0  # kg, for pymunk contact resolution only
     navfield_resolution: float = 0.2  # m, geodesic steering field around walls
+
+    def __post_init__(self):
+        if self.robot_reaction not in REACTIONS:
+            raise ValueError(
+                f"crowd.robot_reaction must be one of {', '.join(REACTIONS)}, "
+                f"got {self.robot_reaction!r}"
+            )
+        if not 0.05 <= self.radius <= 1.0:
+            raise ValueError(f"crowd.radius must be 0.05..1.0 m, got {self.radius!r}")
+        if not self.robot_keep_off > 0.0:
+            raise ValueError(f"crowd.robot_keep_off must be > 0 m, got {self.robot_keep_off!r}")
+        if not self.robot_yield_distance > 0.1:
+            raise ValueError(
+                f"crowd.robot_yield_distance must be > 0.1 m, got {self.robot_yield_distance!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -109,7 +136,25 @@ def replace_nested(cfg, **changes):
                 f"{type(cfg).__name__} has no setting {name!r}; known: {sorted(known)}"
             )
         current = getattr(cfg, name)
-        if is_dataclass(current) and isinstance(value, dict):
+        if is_dataclass(current):
+            if not isinstance(value, dict):
+                raise ValueError(
+                    f"{type(cfg).__name__}.{name} is a group of settings: give a dict of its "
+                    f"fields, not {value!r}"
+                )
             value = replace_nested(current, **value)
+        elif not _same_kind(current, value):
+            raise ValueError(
+                f"{type(cfg).__name__}.{name} takes a {type(current).__name__}, got {value!r}"
+            )
         values[name] = value
     return type(cfg)(**{**{n: getattr(cfg, n) for n in known}, **values})
+
+
+def _same_kind(current, value) -> bool:
+    """Whether ``value`` may replace the setting ``current`` (an int may stand for a float)."""
+    if isinstance(current, bool) or isinstance(value, bool):
+        return isinstance(current, bool) and isinstance(value, bool)
+    if isinstance(current, float):
+        return isinstance(value, int | float)
+    return isinstance(value, type(current))

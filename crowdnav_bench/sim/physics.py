@@ -2,37 +2,44 @@
 
 pymunk integrates the pedestrians (their velocities come from the social-force model) and
 resolves every contact, so people never overlap walls or each other. Robot contacts are
-recorded by collision handlers, pedestrians and static geometry apart. Because a kinematic body
-can pass a thin wall between two substeps when driven fast, the robot's motion over each substep
-is also swept against the static edges.
+recorded by collision handlers, pedestrians and static geometry apart; each pedestrian contact is
+measured and attributed (robot- or pedestrian-caused, `contacts`) at its first substep. Because a
+kinematic body can pass a thin wall between two substeps when driven fast, the robot's motion over
+each substep is also swept against the static edges.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numba
 import numpy as np
 import pymunk
 import pymunk.batch as pb
 
+from crowdnav_bench.sim.contacts import PEDESTRIAN as PEDESTRIAN_CAUSED
+from crowdnav_bench.sim.contacts import Contact, measure_contact
 from crowdnav_bench.sim.social_force import EdgeGrid
 from crowdnav_bench.world.geometry import StaticGeometry
 
 ROBOT, PEDESTRIAN, STATIC = 1, 2, 3
+# s apart after which touching the same pedestrian again is a new contact; shorter gaps are one
+# contact (someone squeezed past the robot's disc parts from it and touches again many times).
+REJOIN_TIME = 1.0
 _STATE = pb.BodyFields.POSITION | pb.BodyFields.VELOCITY
 
 
 @dataclass
 class Contacts:
-    """Robot contacts seen since the last `clear()`."""
+    """Robot contacts seen since the last `clear()`: pedestrian contacts that began (or turned
+    robot-caused) in that time, in the order pymunk reported them, and any static touch."""
 
-    pedestrian: bool = False
+    pedestrian: list[Contact] = field(default_factory=list)
     static: bool = False
 
     def clear(self) -> None:
-        self.pedestrian = False
+        self.pedestrian = []
         self.static = False
 
 
@@ -59,7 +66,14 @@ class PhysicsWorld:
         self.ped_mass = mass
         self.ped_bodies: list[pymunk.Body] = []
         self.contacts = Contacts()
-        self.space.on_collision(ROBOT, PEDESTRIAN, pre_solve=self._touch_pedestrian)
+        self.time = 0.0  # simulated time at the end of the substep being stepped (the caller's)
+        self._ped_index: dict[pymunk.Shape, int] = {}
+        self._touching: dict[int, str] = {}  # pedestrian -> cause of its ongoing contact
+        self._parted: dict[int, tuple[float, str]] = {}  # pedestrian -> (time apart, cause)
+        self.space.on_collision(
+            ROBOT, PEDESTRIAN, begin=self._begin_pedestrian, pre_solve=self._press_pedestrian,
+            separate=self._leave_pedestrian,
+        )  # fmt: skip
         self.space.on_collision(ROBOT, STATIC, pre_solve=self._touch_static)
         # Reused, never made per call: pymunk (7.4) never frees a Buffer's C arrays, so a new
         # Buffer per crowd update leaked ~160 bytes each (~11 MB per simulated hour).
@@ -67,8 +81,41 @@ class PhysicsWorld:
         self._update = pb.Buffer()
         self._rows: np.ndarray | None = None  # batch row of [robot, ped 0, ped 1, ...]
 
-    def _touch_pedestrian(self, arbiter, space, data) -> None:
-        self.contacts.pedestrian = True
+    # Callbacks run inside space.step after the positions moved and before any contact impulse,
+    # so the velocities read here are the ones that brought the bodies together.
+    def _measure(self, arbiter) -> Contact:
+        ped_shape = arbiter.shapes[1]
+        robot, ped = self.robot_body, ped_shape.body
+        return measure_contact(
+            self._ped_index[ped_shape], self.time, tuple(robot.position), robot.angle,
+            tuple(robot.velocity), tuple(ped.position), tuple(ped.velocity),
+            self.robot_shape.radius,
+        )  # fmt: skip
+
+    def _begin_pedestrian(self, arbiter, space, data) -> None:
+        index = self._ped_index[arbiter.shapes[1]]
+        parted = self._parted.pop(index, None)
+        if parted is not None and self.time - parted[0] <= REJOIN_TIME:
+            self._touching[index] = parted[1]  # the same contact, after a flicker apart
+            return
+        contact = self._measure(arbiter)
+        self._touching[index] = contact.cause
+        self.contacts.pedestrian.append(contact)
+
+    def _press_pedestrian(self, arbiter, space, data) -> None:
+        index = self._ped_index[arbiter.shapes[1]]
+        if self._touching.get(index) != PEDESTRIAN_CAUSED:
+            return  # robot-caused already, or begun in this same substep
+        contact = self._measure(arbiter)
+        if contact.cause != PEDESTRIAN_CAUSED:  # the robot now drives into them
+            self._touching[index] = contact.cause
+            self.contacts.pedestrian.append(contact)
+
+    def _leave_pedestrian(self, arbiter, space, data) -> None:
+        index = self._ped_index.get(arbiter.shapes[1], -1)
+        cause = self._touching.pop(index, None)
+        if cause is not None:
+            self._parted[index] = (self.time, cause)
 
     def _touch_static(self, arbiter, space, data) -> None:
         self.contacts.static = True
@@ -79,6 +126,9 @@ class PhysicsWorld:
         for body in self.ped_bodies:
             self.space.remove(body, *body.shapes)
         self.ped_bodies = []
+        self._ped_index = {}
+        self._touching = {}
+        self._parted = {}
         moment = pymunk.moment_for_circle(self.ped_mass, 0.0, self.ped_radius)
         for x, y in positions:
             body = pymunk.Body(self.ped_mass, moment)
@@ -87,6 +137,7 @@ class PhysicsWorld:
             shape.collision_type = PEDESTRIAN
             shape.friction = 0.0
             self.space.add(body, shape)
+            self._ped_index[shape] = len(self.ped_bodies)
             self.ped_bodies.append(body)
         self._map_rows()
 

@@ -15,7 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from crowdnav_bench.sim.config import SimConfig
+from crowdnav_bench.sim.config import REACTIONS, SimConfig
+from crowdnav_bench.sim.contacts import ROBOT as ROBOT_CAUSED
+from crowdnav_bench.sim.contacts import Contact
 from crowdnav_bench.sim.crowd import Crowd
 from crowdnav_bench.sim.lidar import Lidar
 from crowdnav_bench.sim.navfield import NavField, build_navfield, desired_directions
@@ -30,8 +32,17 @@ from crowdnav_bench.world.schema import Pose, World
 class StepEvents:
     """What happened to the robot during one control step."""
 
-    pedestrian_collision: bool
+    contacts: tuple[Contact, ...]  # pedestrian contacts begun (or turned robot-caused) in it
     static_collision: bool
+
+    @property
+    def pedestrian_collision(self) -> bool:
+        """A robot-caused pedestrian contact: the robot's own collision."""
+        return any(c.cause == ROBOT_CAUSED for c in self.contacts)
+
+    @property
+    def pedestrian_caused_contacts(self) -> int:
+        return sum(c.cause != ROBOT_CAUSED for c in self.contacts)
 
     @property
     def collision(self) -> bool:
@@ -73,6 +84,7 @@ class Simulator:
             self.geometry, cfg.robot.radius, cfg.crowd.radius, cfg.crowd.mass
         )
         self._params = crowd_params(cfg.crowd)
+        self._reaction = REACTIONS[cfg.crowd.robot_reaction]
         self._crowd_every = round(cfg.crowd.update_period / cfg.physics_dt)
         if (
             self._crowd_every < 1
@@ -132,6 +144,7 @@ class Simulator:
             else:
                 body.velocity = (robot_vel[0], robot_vel[1])
             body.angular_velocity = self.robot.omega
+            self.physics.time = round(self.time + (k + 1) * dt, 9)
             self.physics.space.step(dt)
             x, y = body.position
             self.robot.x, self.robot.y, self.robot.yaw = x, y, body.angle
@@ -148,7 +161,7 @@ class Simulator:
             self.timings["physics"] += clock() - t0
         self.robot.yaw = math.remainder(self.robot.yaw, 2 * math.pi)
         self.time = round(self.time + self.cfg.control_period, 9)
-        return StepEvents(contacts.pedestrian, contacts.static or swept)
+        return StepEvents(tuple(contacts.pedestrian), contacts.static or swept)
 
     def _crowd_velocities(self, robot_xy: np.ndarray, robot_vel: np.ndarray) -> np.ndarray:
         """Route bookkeeping, then the social-force model's velocities for the next period."""
@@ -161,7 +174,7 @@ class Simulator:
         )  # fmt: skip
         return social_force_velocities(
             self.ped_pos, self.ped_vel, goal_dir, st.desired_speed, robot_xy, robot_vel,
-            self.cfg.crowd.react_to_robot, self._params, self.cfg.crowd.update_period,
+            self.cfg.robot.radius, self._reaction, self._params, self.cfg.crowd.update_period,
             grid.origin, grid.cell_size, grid.shape[0], grid.shape[1], grid.starts, grid.indices,
             grid.edges, grid.discs,
         )  # fmt: skip

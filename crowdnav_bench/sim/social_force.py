@@ -9,6 +9,20 @@ Each physics substep every pedestrian i gets an acceleration
 and its velocity becomes v_i + a_i dt, capped at its desired speed v0_i. pymunk then integrates
 the positions and resolves contacts, so no pedestrian ever passes through a wall.
 
+How people treat the robot is the crowd's reaction level (`REACTIONS`, CrowdConfig's
+``robot_reaction``; docs/evaluator.md has the measured table that chose the default):
+
+* ``invisible``: the robot is not in the model at all (CrowdNav's invisible-robot setting).
+* ``pedsim``: the robot is one more agent in F_interaction, at half its real distance (PEDSIM).
+* ``attentive``: ``pedsim``, and nobody walks into the robot: within ``robot_yield_distance`` of
+  its disc, the part of a pedestrian's new velocity that points at the robot shrinks in
+  proportion to the gap (to zero at contact), and the obstacle term pushes people off its
+  surface with the short decay length ``robot_keep_off`` (0.05 m instead of a wall's 0.2 m), so
+  that those squeezed against it by others come free. Nobody jumps out of its way, so a parked
+  robot is left alone while a robot that drives into people still touches them.
+* ``wall``: the robot's disc repels like a wall (the obstacle term, measured from its surface)
+  and is no agent: people keep clear even of a robot that drives at them.
+
 The kernel is compiled with numba (no fastmath, no parallelism: results are bit-identical from
 run to run and process to process). Static edges are looked up through a uniform grid whose
 cells list the edges within the obstacle cut-off, so the cost does not grow with the world size.
@@ -96,6 +110,8 @@ def crowd_params(cfg: CrowdConfig) -> np.ndarray:
             cfg.robot_distance_scale,
             cfg.obstacle_cutoff,
             cfg.interaction_threshold,
+            cfg.robot_yield_distance,
+            cfg.robot_keep_off,
         ],
         dtype=np.float64,
     )
@@ -150,15 +166,18 @@ def _closest_static(px, py, grid_origin, cell_size, nx, ny, starts, indices, edg
 
 @numba.njit(cache=True)
 def social_force_velocities(
-    pos, vel, goal_dir, v0, robot_pos, robot_vel, with_robot, params, dt,
+    pos, vel, goal_dir, v0, robot_pos, robot_vel, robot_radius, reaction, params, dt,
     grid_origin, cell_size, nx, ny, starts, indices, edges, discs,
 ):  # fmt: skip
-    """New velocities (N, 2) of the pedestrians after one substep of the social-force model."""
+    """New velocities (N, 2) of the pedestrians after one substep of the social-force model;
+    ``reaction`` is a code of `REACTIONS`."""
     f_des, f_soc, f_obs, sigma = params[0], params[1], params[2], params[3]
     lam, gamma, n, n_prime = params[4], params[5], params[6], params[7]
     cutoff, tau, radius, robot_scale = params[8], params[9], params[10], params[11]
     obstacle_cutoff = params[12]
     skip = -math.log(params[13])
+    yield_distance, keep_off = params[14], params[15]
+    as_agent = reaction == 1 or reaction == 2
     count = pos.shape[0]
     out = np.empty_like(vel)
     for i in range(count):
@@ -178,9 +197,10 @@ def social_force_velocities(
             )
             sx += fx
             sy += fy
-        if with_robot:
-            dx, dy = robot_pos[0] - px, robot_pos[1] - py
-            dist = math.sqrt(dx * dx + dy * dy)
+        rdx, rdy = robot_pos[0] - px, robot_pos[1] - py
+        robot_dist = math.sqrt(rdx * rdx + rdy * rdy)
+        if as_agent:
+            dx, dy, dist = rdx, rdy, robot_dist
             if 1e-9 < dist <= cutoff:
                 # The robot counts as a closer agent than it is, so people give it more room.
                 fx, fy = _interaction(
@@ -198,9 +218,25 @@ def social_force_velocities(
             amount = f_obs * math.exp(-(d - radius) / sigma) / d
             ax += amount * ox
             ay += amount * oy
+        if reaction >= 2 and robot_dist > 1e-9:  # the robot's disc as a wall
+            d = robot_dist - robot_radius  # from the pedestrian's centre to the robot's surface
+            reach = sigma if reaction == 3 else keep_off  # attentive: a short-range push only
+            if d < obstacle_cutoff:
+                amount = f_obs * math.exp(-(d - radius) / reach) / robot_dist
+                ax -= amount * rdx
+                ay -= amount * rdy
         nvx, nvy = vx + ax * dt, vy + ay * dt
         speed = math.sqrt(nvx * nvx + nvy * nvy)
         if speed > v0[i]:
             nvx, nvy = nvx * v0[i] / speed, nvy * v0[i] / speed
+        if reaction == 2 and robot_dist > 1e-9:  # attentive: never step into the robot
+            gap = robot_dist - robot_radius - radius
+            if gap < yield_distance:
+                ex, ey = rdx / robot_dist, rdy / robot_dist
+                toward = nvx * ex + nvy * ey
+                if toward > 0.0:
+                    keep = max(gap, 0.0) / yield_distance
+                    nvx -= (1.0 - keep) * toward * ex
+                    nvy -= (1.0 - keep) * toward * ey
         out[i, 0], out[i, 1] = nvx, nvy
     return out

@@ -1,4 +1,4 @@
-"""Bad actions given to ``CrowdNav-Lobby-v0``: clipped when finite, refused otherwise.
+"""Bad actions given to ``CrowdNav-Lobby-v1``: clipped when finite, refused otherwise.
 
 A refused action must raise a ValueError that names the action before anything moves, so the
 episode can go on exactly as if the bad call had never happened; an out-of-range finite action
@@ -13,7 +13,7 @@ import pytest
 
 import crowdnav_bench  # noqa: F401 - registers the env ids
 
-ENV_ID = "CrowdNav-Lobby-v0"
+ENV_ID = "CrowdNav-Lobby-v1"
 SEED = 3
 WARMUP = [(0.6, 0.3)] * 5  # the robot is moving when the bad action comes
 

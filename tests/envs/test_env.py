@@ -19,7 +19,7 @@ IDS = crowdnav_bench.ENV_IDS
 
 def test_all_six_ids_registered_on_import_without_torch(tmp_path):
     assert set(IDS) == {
-        f"CrowdNav-{w}-v0"
+        f"CrowdNav-{w}-v1"
         for w in ("Lobby", "Cumberland", "Freiburg", "Autolab", "Square", "Hospital")
     }
     code = "import sys, crowdnav_bench; assert 'torch' not in sys.modules; print('ok')"
@@ -32,7 +32,7 @@ def test_all_six_ids_registered_on_import_without_torch(tmp_path):
 
 def test_make_with_module_prefix_in_a_fresh_interpreter(tmp_path):
     code = (
-        "import gymnasium as gym; env = gym.make('crowdnav_bench:CrowdNav-Lobby-v0');"
+        "import gymnasium as gym; env = gym.make('crowdnav_bench:CrowdNav-Lobby-v1');"
         "obs, _ = env.reset(seed=0); print(obs['scan'].shape)"
     )
     # cwd outside the checkout, so the installed package is what gets imported
@@ -176,7 +176,7 @@ def test_render_rgb_array_and_vector_env():
     assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
     assert frame.std() > 0  # something was drawn
     vec = gym.make_vec(
-        "CrowdNav-Lobby-v0", num_envs=2, vectorization_mode="sync", num_pedestrians=5
+        "CrowdNav-Lobby-v1", num_envs=2, vectorization_mode="sync", num_pedestrians=5
     )
     obs, _ = vec.reset(seed=0)
     assert obs["scan"].shape == (2, 1080)

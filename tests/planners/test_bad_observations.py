@@ -31,7 +31,7 @@ def _setup(name: str):
         pytest.importorskip("torch")
         pytest.importorskip("stable_baselines3")
     planner = make_planner(name)
-    env = gym.make("CrowdNav-Lobby-v0", num_pedestrians=3, control_period=planner.control_period)
+    env = gym.make("CrowdNav-Lobby-v1", num_pedestrians=3, control_period=planner.control_period)
     obs, _ = env.reset(seed=0)
     for _ in range(3):  # moving, with a velocity and a scan history
         obs, *_ = env.step((0.5, 0.2))
