@@ -1,5 +1,8 @@
 """What every experiment script shares: run planner variants through the evaluator, read back the
-group means, and write a markdown table and a CSV with the paper's numbers beside ours.
+runs and trials, and write a markdown table and a CSV with the paper's numbers beside ours.
+
+Figures and intervals come from `crowdnav_bench.eval.stats`: success rates pooled over all
+trials, and paired verdicts where two planners ran on the same seeds (`compare`).
 
 Each variant (a planner with fixed settings) is one evaluator sweep stored under
 ``experiments/results/<experiment>/<variant>/`` (the evaluator's own sweep.json, trials.jsonl,
@@ -12,6 +15,7 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import json
 import re
 import shutil
 import sys
@@ -22,8 +26,11 @@ from typing import Any
 
 from crowdnav_bench.eval import ResultsError, ResultsStore, RunSpec, expand_sweep, run_sweep
 from crowdnav_bench.eval.results import command_line, versions
+from crowdnav_bench.eval.stats import aggregate, paired_comparison
 
 RESULTS = Path(__file__).resolve().parent / "results"
+# Run metrics every table reads (the protocol's two success rates and pedestrian-caused contacts).
+NEEDED = ("success_rate", "paper_success_rate", "pedestrian_contacts_per_trial")
 GLOBAL, NO_GLOBAL, CHANGED = (True, False), (False, False), (True, True)  # (global_plan, changed)
 
 
@@ -47,7 +54,7 @@ class Grid:
     worlds: Sequence[str]
     peds: Sequence[int]
     modes: Sequence[tuple[bool, bool]] = (GLOBAL,)
-    seeds: int = 3
+    seeds: int = 5
     goals: int = 20
 
     def specs(self, variant: Variant) -> list[RunSpec]:
@@ -66,16 +73,16 @@ def parse_args(description: str, argv: Sequence[str] | None = None) -> argparse.
     parser.add_argument("--workers", type=int, default=2, help="parallel runs (default 2)")
     parser.add_argument("--fresh", action="store_true", help="delete stored runs, run again")
     parser.add_argument("--no-progress", dest="progress", action="store_false")
+    parser.add_argument("--mix-platforms", action="store_true",
+                        help="finish runs started on a platform with another fingerprint")  # fmt: skip
     args = parser.parse_args(argv)
     if args.workers < 1:
         parser.error(f"--workers must be >= 1, got {args.workers}")
     return args
 
 
-def run_variant(
-    experiment: str, variant: Variant, grid: Grid, args: argparse.Namespace
-) -> dict[str, Any]:
-    """Run (or finish) one variant's sweep; return the evaluator's summary."""
+def run_variant(experiment: str, variant: Variant, grid: Grid, args: argparse.Namespace) -> Results:
+    """Run (or finish) one variant's sweep; return its summary and trial records."""
     out = RESULTS / experiment / variant.slug
     specs = grid.specs(variant)
     if args.fresh and out.exists():
@@ -93,19 +100,53 @@ def run_variant(
     sweep = {"versions": versions(), "command": command_line(),
              "options": {"variant": variant.label}, "runs": runs}  # fmt: skip
     print(f"{experiment}: {variant.label}: {len(specs)} run(s) -> {out}", file=sys.stderr)
-    result = run_sweep(specs, store, sweep, workers=args.workers, resume=resume,
-                       progress=args.progress)  # fmt: skip
+    try:
+        result = run_sweep(specs, store, sweep, workers=args.workers, resume=resume,
+                           progress=args.progress, mix_platforms=args.mix_platforms)  # fmt: skip
+    except ResultsError as exc:
+        sys.exit(f"{experiment}: {exc}")
     if result.errors:
         sys.exit(f"{experiment}: {variant.label}: " + "; ".join(result.errors))
-    return result.summary
+    return load_results(experiment, variant, grid)
 
 
-def group_metrics(summary: Mapping[str, Any]) -> dict[tuple, dict[str, Any]]:
-    """(world, peds, mode) -> {metric: {mean, ci95, n}} over seeds, metrics and timing merged."""
-    return {
-        (g["world"], g["peds"], g["mode"]): {**g["metrics"], **g["timing"]}
-        for g in summary["groups"]
-    }
+@dataclass
+class Results:
+    """One variant's finished sweep: the evaluator's summary and every trial record."""
+
+    summary: Mapping[str, Any]
+    trials: Mapping[str, Mapping[int, Mapping[str, Any]]]  # run_id -> trial index -> record
+
+    def runs(self, world: str, peds: int, mode: str) -> list[dict[str, Any]]:
+        """The runs of one cell (all seeds), in seed order."""
+        runs = [r for r in self.summary["runs"] if _cell(r["spec"]) == (world, peds, mode)]
+        return sorted(runs, key=lambda r: r["spec"]["seed"])
+
+    def metrics(self, world: str, peds: int, mode: str) -> dict[str, Any]:
+        """{figure: {mean, ci95, lo, hi, n}} of one cell, metrics and timing merged."""
+        group = aggregate(self.runs(world, peds, mode))
+        return {**group["metrics"], **group["timing"]}
+
+
+def _cell(spec: Mapping[str, Any]) -> tuple[str, int, str]:
+    return spec["world"], spec["peds"], mode_name(spec["global_plan"], spec["changed_map"])
+
+
+def load_results(experiment: str, variant: Variant, grid: Grid) -> Results:
+    """A variant's stored sweep, all of it finished (`run_variant` first)."""
+    out, specs = RESULTS / experiment / variant.slug, grid.specs(variant)
+    store = ResultsStore(out)
+    try:
+        summary = json.loads((out / "summary.json").read_text())
+        trials = store.load(specs).trials
+    except (OSError, json.JSONDecodeError, ResultsError) as exc:
+        sys.exit(f"{experiment}: {variant.label}: {exc}")
+    for run in summary["runs"]:
+        missing = [k for k in NEEDED if k not in run["metrics"]]
+        if missing:  # results from before the protocol counted both kinds of contact
+            sys.exit(f"{experiment}: {out / 'summary.json'}: run {run['run_id']} lacks "
+                     f"{', '.join(missing)}; rerun with --fresh")  # fmt: skip
+    return Results(summary, trials)
 
 
 def mode_name(global_plan: bool, changed_map: bool) -> str:
@@ -116,31 +157,90 @@ def mode_name(global_plan: bool, changed_map: bool) -> str:
 # ----------------------------------------------------------------------------- tables
 @dataclass(frozen=True)
 class Figure:
-    """A mean over seeds and its 95 % CI half-width, as one table cell."""
+    """One table cell: a value and its 95 % interval.
+
+    A rate over trials and a paired difference carry their own (asymmetric) ``lo``/``hi`` and
+    print as ``0.45 [0.33, 0.58]``; a mean over seeds prints as ``12.1 ± 0.8``. ``mark`` follows
+    the figure (``*`` on a significant difference).
+    """
 
     mean: float | None
     ci95: float | None = None
     digits: int = 2
+    lo: float | None = None
+    hi: float | None = None
+    signed: bool = False
+    mark: str = ""
 
     @classmethod
     def of(cls, stat: Mapping[str, Any] | None, scale: float = 1.0, digits: int = 2) -> Figure:
         if not stat or stat.get("mean") is None:
             return cls(None, None, digits)
-        ci = stat.get("ci95")
-        return cls(stat["mean"] * scale, None if ci is None else ci * scale, digits)
+        mean, ci = stat["mean"] * scale, stat.get("ci95")
+        if "successes" in stat and stat.get("lo") is not None:  # a pooled rate
+            return cls(mean, None, digits, stat["lo"] * scale, stat["hi"] * scale)
+        return cls(mean, None if ci is None else ci * scale, digits)
+
+    @classmethod
+    def difference(cls, comparison: Mapping[str, Any], digits: int = 2) -> Figure:
+        """A `paired_comparison`: a minus b, its interval, ``*`` where it excludes 0."""
+        significant = comparison["verdict"] in ("ahead", "behind")
+        return cls(comparison["difference"], None, digits, comparison["lo"], comparison["hi"],
+                   signed=True, mark="*" if significant else "")  # fmt: skip
+
+    def bounds(self) -> tuple[float | None, float | None]:
+        if self.lo is not None or self.mean is None or self.ci95 is None:
+            return self.lo, self.hi
+        return self.mean - self.ci95, self.mean + self.ci95
 
     def __str__(self) -> str:
         if self.mean is None:
             return "–"
-        if self.ci95 is None:
-            return f"{self.mean:.{self.digits}f}"
-        return f"{self.mean:.{self.digits}f} ± {self.ci95:.{self.digits}f}"
+        sign = "+" if self.signed else ""
+        text = f"{self.mean:{sign}.{self.digits}f}"
+        if self.lo is not None:
+            text += f" [{self.lo:{sign}.{self.digits}f}, {self.hi:{sign}.{self.digits}f}]"
+        elif self.ci95 is not None:
+            text += f" ± {self.ci95:.{self.digits}f}"
+        return text + self.mark
+
+
+def compare(a: Results | None, b: Results, cell: tuple[str, int, str], name: str) -> dict:
+    """Cells for a against b on one cell's seeds: both success rates' paired differences and
+    verdicts (for a). With ``a`` None the same cells, blank (a table's reference row)."""
+    row: dict[str, Any] = {}
+    for metric, rule in (("success_rate", "own"), ("paper_success_rate", "paper")):
+        if a is None:
+            row[f"{rule} Δ {name}"], row[f"{rule} {name}"] = Figure(None), "–"
+            continue
+        got = paired_comparison(a.runs(*cell), b.runs(*cell), a.trials, b.trials, metric=metric)
+        row[f"{rule} Δ {name}"] = Figure.difference(got)
+        row[f"{rule} {name}"] = got["verdict"]
+    return row
+
+
+SUCCESS_NOTES = (
+    "Two success rates: *own*, the robot's own (goal reached with no collision it caused and "
+    "no static collision, in time; a pedestrian walking into it does not fail the trial), and "
+    "*paper*, the paper's rule (goal reached with no contact at all). The paper's published "
+    "figures compare with the paper's rule. Rates are pooled over every trial of a cell, "
+    "[95 % interval]: the wider of the Wilson interval and a seed-clustered bootstrap "
+    "(trials of one seed share a crowd). ped-caused / trial: contacts a pedestrian caused "
+    "(counted, the trial goes on), mean over seeds ± 95 % t-interval."
+)
+VERDICT_NOTES = (
+    "Δ: a paired difference on the same seeds (same crowds), [95 % interval]: the wider of a "
+    "paired seed-clustered bootstrap and the exact McNemar interval on trial pairs matched by "
+    "(seed, trial). Verdict at 95 %: ahead / behind when the whole interval is above / below "
+    "0 (marked *), level otherwise."
+)
 
 
 def write_table(name: str, title: str, rows: Sequence[Mapping[str, Any]], notes: str = "") -> str:
     """``results/<name>.md`` (title, table, notes) and ``results/<name>.csv``; returns the md.
 
-    In the CSV a `Figure` column becomes two numeric columns, the mean and ``<column> ci95``.
+    In the CSV a `Figure` column becomes three numeric columns: the value, ``<column> lo`` and
+    ``<column> hi`` (its 95 % interval; empty where there is none).
     """
     header = list(rows[0])
     lines = [f"# {title}", "", "| " + " | ".join(header) + " |",
@@ -172,8 +272,9 @@ def _flatten(row: Mapping[str, Any]) -> dict[str, Any]:
     flat: dict[str, Any] = {}
     for key, value in row.items():
         if isinstance(value, Figure):
-            flat[key] = "" if value.mean is None else repr(value.mean)
-            flat[f"{key} ci95"] = "" if value.ci95 is None else repr(value.ci95)
+            lo, hi = value.bounds()
+            for column, number in ((key, value.mean), (f"{key} lo", lo), (f"{key} hi", hi)):
+                flat[column] = "" if number is None else repr(number)
         else:
             flat[key] = "" if value is None else value
     return flat

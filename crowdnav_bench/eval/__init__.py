@@ -5,10 +5,11 @@ Public API: `RunSpec` and `expand_sweep` (what to run), `iter_run` (one run, tri
 `format_table`. Importing this package loads no simulator; `iter_run` does, when it runs.
 """
 
-from crowdnav_bench.eval.metrics import aggregate, run_summary
+from crowdnav_bench.eval.metrics import run_summary
 from crowdnav_bench.eval.protocol import iter_run
 from crowdnav_bench.eval.results import ResultsError, ResultsStore, deterministic_view
 from crowdnav_bench.eval.spec import RunSpec, expand_sweep
+from crowdnav_bench.eval.stats import aggregate, paired_comparison
 from crowdnav_bench.eval.sweep import run_sweep
 from crowdnav_bench.eval.table import format_table
 
@@ -21,6 +22,7 @@ __all__ = [
     "expand_sweep",
     "format_table",
     "iter_run",
+    "paired_comparison",
     "run_summary",
     "run_sweep",
 ]

@@ -85,6 +85,8 @@ def build_parser() -> argparse.ArgumentParser:
     add("--ray-address", help="Ray cluster address (default: start Ray on this machine)")
     add("--out", help="output folder (default results/<sweep name>)")
     add("--resume", action="store_true", help="finish the sweep already in --out")
+    add("--mix-platforms", action="store_true",
+        help="with --resume: finish a sweep started on a platform with another fingerprint")  # fmt: skip
     add("--record", metavar="FILE.rrd",
         help="rerun recording, one file per run (several runs: FILE.<run id>.rrd)")  # fmt: skip
     add("--no-progress", dest="progress", action="store_false", help="no progress bars")
@@ -305,7 +307,7 @@ def _main(argv: list[str] | None) -> int:
 def _run(args, options: dict[str, Any], out: Path, stored: dict | None) -> int:
     from crowdnav_bench.eval.results import ResultsError, ResultsStore, command_line, versions
     from crowdnav_bench.eval.spec import RunSpec, expand_sweep
-    from crowdnav_bench.eval.sweep import run_sweep
+    from crowdnav_bench.eval.sweep import check_platform, run_sweep
     from crowdnav_bench.eval.table import format_table
 
     store = ResultsStore(out)
@@ -331,9 +333,12 @@ def _run(args, options: dict[str, Any], out: Path, stored: dict | None) -> int:
     try:  # check what is on disk before saying anything, so a refusal is one line
         if stored is None and store.has_results():
             store.start(sweep)  # raises: refuses to mix with the results there
-        if stored is not None and store.load(specs).repaired_tail:
-            print(f"crowdnav-eval: note: dropped a trial record cut off mid-write in "
-                  f"{store.trials_path}; its run starts again", file=sys.stderr)  # fmt: skip
+        if stored is not None:
+            on_disk = store.load(specs)
+            check_platform(store, specs, on_disk, args.mix_platforms)
+            if on_disk.repaired_tail:
+                print(f"crowdnav-eval: note: dropped a trial record cut off mid-write in "
+                      f"{store.trials_path}; its run starts again", file=sys.stderr)  # fmt: skip
     except ResultsError as exc:
         raise UsageError(str(exc)) from exc
     print(f"crowdnav-eval: {len(specs)} run(s) -> {out}", file=sys.stderr)
@@ -352,7 +357,7 @@ def _run(args, options: dict[str, Any], out: Path, stored: dict | None) -> int:
         result = run_sweep(
             specs, store, sweep, executor=args.executor, workers=args.workers,
             resume=stored is not None, progress=args.progress, ray_address=args.ray_address,
-            record=record,
+            record=record, mix_platforms=args.mix_platforms,
         )  # fmt: skip
     except ResultsError as exc:
         raise UsageError(str(exc)) from exc

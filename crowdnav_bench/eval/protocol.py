@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from crowdnav_bench.eval.metrics import TrialMeter, run_summary
+from crowdnav_bench.eval.platform import fingerprint
 from crowdnav_bench.eval.spec import RunSpec
 
 
@@ -280,6 +281,7 @@ def run_record(spec: RunSpec, env, planner, trials: list, wall: float) -> dict[s
             "planner": {"name": planner.name, "settings": _jsonable(settings)},
             "world_source": str(env.world.source),
         },
+        "platform": fingerprint(),
     }
 
 

@@ -3,11 +3,13 @@
 An output folder holds
 
 * ``sweep.json``: format version, the versions of everything that decides results, the
+  platform fingerprint of the machine that started it (`crowdnav_bench.eval.platform`), the
   command line and every run's full spec; written once when the sweep starts.
 * ``trials.jsonl``: one record per finished trial and one per finished run, appended, flushed
   and fsynced as they happen, so a killed sweep loses at most the trial in progress.
-* ``summary.json`` and ``summary.csv``: per-run figures and per-group means with 95%
-  confidence intervals over seeds, rewritten (atomically) after every finished run.
+* ``summary.json`` and ``summary.csv``: per-run figures (each naming the platform it ran on)
+  and per-group figures with 95% intervals (`crowdnav_bench.eval.stats`), rewritten
+  (atomically) after every finished run.
 
 Reading back checks everything: a last line cut off mid-write (a kill) is dropped with a note;
 anything else that does not parse or does not fit the sweep is a `ResultsError` naming the
@@ -29,7 +31,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from crowdnav_bench.eval.metrics import aggregate
+from crowdnav_bench.eval.stats import aggregate
+from crowdnav_bench.eval.platform import fingerprint_id
 from crowdnav_bench.eval.spec import RunSpec
 
 FORMAT = "crowdnav_bench.results/1"
@@ -230,9 +233,14 @@ def build_summary(
         "complete": len(done) == len(specs),
         "pending": [s.run_id for s in specs if s.run_id not in runs],
         "versions": sweep.get("versions"),
+        "fingerprint": sweep.get("fingerprint"),
+        "platforms": {
+            fingerprint_id(r["platform"]): r["platform"] for r in done if "platform" in r
+        },
         "options": sweep.get("options"),
         "runs": [
             {k: r[k] for k in ("run_id", "spec", "metrics", "timing", "config") if k in r}
+            | ({"platform": fingerprint_id(r["platform"])} if "platform" in r else {})
             for r in done
         ],
         "groups": [

@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from crowdnav_bench.eval import executors
-from crowdnav_bench.eval.results import ResultsStore, Stored
+from crowdnav_bench.eval.platform import differences, fingerprint
+from crowdnav_bench.eval.results import ResultsError, ResultsStore, Stored
 from crowdnav_bench.eval.spec import RunSpec
 
 WALL_CLOCK_FIELDS = ("compute_us",)  # the only trial fields allowed to differ on a rerun
@@ -57,17 +58,25 @@ def run_sweep(
     progress: bool = True,
     ray_address: str | None = None,
     record: Mapping[str, str] | None = None,
+    mix_platforms: bool = False,
 ) -> SweepOutcome:
     """Run every spec not yet finished in ``store``; return the final summary.
 
-    ``record`` maps run ids to rerun recording files (``--record``).
+    ``record`` maps run ids to rerun recording files (``--record``). The sweep records this
+    machine's platform fingerprint when it starts; resuming it with runs still to do on a
+    platform with another fingerprint is refused unless ``mix_platforms``.
     """
+    outcome = SweepOutcome(summary={})
     if resume:
         stored = store.load(specs)
+        started_on = store.read_sweep().get("fingerprint")
+        if check_platform(store, specs, stored, mix_platforms):
+            outcome.notes.append(f"finishing {store.out} on another platform (--mix-platforms)")
     else:
-        store.start(sweep)
+        started_on = fingerprint()
+        store.start({**sweep, "fingerprint": started_on})
         stored = Stored()
-    outcome = SweepOutcome(summary={})
+    sweep = {**sweep, "fingerprint": started_on}
     if stored.repaired_tail:
         outcome.notes.append(f"dropped a trial record cut off mid-write in {store.trials_path}")
     runs = dict(stored.runs)
@@ -131,3 +140,23 @@ def _progress(total: int, done_runs: int, runs: int, enabled: bool):
     bar = tqdm(total=total, unit="trial", desc="trials", file=sys.stderr, dynamic_ncols=True)
     bar.set_postfix_str(f"runs {done_runs}/{runs}")
     return bar
+
+
+def check_platform(
+    store: ResultsStore, specs: Sequence[RunSpec], stored: Stored, mix_platforms: bool
+) -> bool:
+    """Whether resuming would add runs from a platform other than the one that started the
+    sweep; a `ResultsError` (one line naming what differs) unless ``mix_platforms``. A sweep
+    with nothing left to run rereads anywhere."""
+    if all(s.run_id in stored.runs for s in specs):
+        return False
+    started_on, here = store.read_sweep().get("fingerprint"), fingerprint()
+    if started_on == here:
+        return False
+    if not mix_platforms:
+        if started_on is None:
+            what = "records no platform fingerprint (it predates them)"
+        else:
+            what = f"was started on another platform ({'; '.join(differences(started_on, here))})"
+        raise ResultsError(f"{store.out} {what}; pass --mix-platforms to finish it here anyway")
+    return True

@@ -5,20 +5,9 @@ import json
 import sys
 
 import pytest
+from cli_helpers import FAST, fails_with
 
 from crowdnav_bench.eval.cli import main
-
-FAST = ["--goals", "2", "--peds", "2", "--time-limit", "20", "--no-progress"]
-
-
-def fails_with(capsys, argv, *words):
-    assert main(argv) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1, err
-    assert err.startswith("crowdnav-eval: error: ")
-    for word in words:
-        assert word in err, err
-    return err
 
 
 def test_unknown_planner(capsys, crowd_world, tmp_path):
