@@ -1,18 +1,24 @@
 """Beyond the paper: every benchmark planner in all six worlds at 35 and 55 pedestrians, with
-the social metrics. Global plan, 20 goals, 3 seeds. Run from the repository root:
+the social metrics; `blind` (a path follower that never brakes or yields) is the lower bound
+that shows how much of the avoiding the crowd does. Global plan, 20 goals, 5 seeds; every
+planner is paired against PRIEST on the same seeds. Run from the repository root:
 
     python experiments/all_worlds.py [--workers 2] [--fresh]
 
-Writes experiments/results/all_worlds.{md,csv} and the success rates alone, one column per
+Writes experiments/results/all_worlds.{md,csv} and both success rates alone, one column per
 planner, as all_worlds_success.{md,csv}.
 """
 
+from dataclasses import replace
+
 from common import (
     GLOBAL,
+    SUCCESS_NOTES,
+    VERDICT_NOTES,
     Figure,
     Grid,
     Variant,
-    group_metrics,
+    compare,
     parse_args,
     run_variant,
     write_table,
@@ -21,8 +27,9 @@ from common import (
 from crowdnav_bench.world.loader import BUILTIN_WORLDS
 
 NAME = "all_worlds"
-GRID = Grid(worlds=list(BUILTIN_WORLDS), peds=[35, 55], modes=[GLOBAL], seeds=3)
+GRID = Grid(worlds=list(BUILTIN_WORLDS), peds=[35, 55], modes=[GLOBAL])
 VARIANTS = [
+    Variant("blind", "blind"),
     Variant("pure pursuit", "pure_pursuit"),
     Variant("social force", "social_force"),
     Variant("DWA", "dwa"),
@@ -30,20 +37,29 @@ VARIANTS = [
     Variant("DRL-VO", "drl_vo"),
     Variant("CrowdSurfer", "crowdsurfer"),
 ]
+REFERENCE = "PRIEST"  # the planner every other one is paired against
+MARKS = {"ahead": " ▲", "behind": " ▼"}  # in the success table: significantly vs PRIEST
 
 
 def main(argv=None) -> str:
     args = parse_args(__doc__.splitlines()[0], argv)
-    metrics = {v.label: group_metrics(run_variant(NAME, v, GRID, args)) for v in VARIANTS}
+    results = {v.label: run_variant(NAME, v, GRID, args) for v in VARIANTS}
     rows, success = [], []
     for world in GRID.worlds:
         for peds in GRID.peds:
-            cell = len(rows)
+            cell = (world, peds, "global")
+            own = {"world": world, "peds": peds, "success": "own"}
+            paper = {"world": world, "peds": peds, "success": "paper"}
             for variant in VARIANTS:
-                m = metrics[variant.label][(world, peds, "global")]
+                m = results[variant.label].metrics(*cell)
+                mine = None if variant.label == REFERENCE else results[variant.label]
+                versus = compare(mine, results[REFERENCE], cell, f"vs {REFERENCE}")
                 rows.append({
                     "world": world, "peds": peds, "planner": variant.label,
-                    "success": Figure.of(m["success_rate"]),
+                    "own success": Figure.of(m["success_rate"]),
+                    "paper success": Figure.of(m["paper_success_rate"]),
+                    **versus,
+                    "ped-caused / trial": Figure.of(m["pedestrian_contacts_per_trial"]),
                     "ped. coll.": Figure.of(m["pedestrian_collisions"], digits=1),
                     "static coll.": Figure.of(m["static_collisions"], digits=1),
                     "timeouts": Figure.of(m["timeouts"], digits=1),
@@ -52,18 +68,23 @@ def main(argv=None) -> str:
                     "time < 1.2 m %": Figure.of(m["personal_space_fraction"], 100.0, digits=1),
                     "irregularity rad/m": Figure.of(m["path_irregularity"]),
                 })  # fmt: skip
-            success.append(
-                {"world": world, "peds": peds} | {r["planner"]: r["success"] for r in rows[cell:]}
-            )
+                for line, rule in ((own, "own"), (paper, "paper")):
+                    figure = rows[-1][f"{rule} success"]
+                    mark = MARKS.get(versus[f"{rule} vs {REFERENCE}"], "")
+                    line[variant.label] = replace(figure, mark=mark)
+            success += [own, paper]
     notes = (
-        "Mean ± 95 % CI over 3 seeds; failures per run of 20 trials; min gap: the smallest "
-        "distance between the robot's and a pedestrian's disc over a run (negative: contact); "
-        "time < 1.2 m: share of driving time with a pedestrian within 1.2 m."
+        f"{GRID.seeds} seeds, global plan. {SUCCESS_NOTES} {VERDICT_NOTES} Verdicts are each "
+        f"planner's against {REFERENCE}. Failures per run of 20 trials (ped. coll.: "
+        "robot-caused only), mean over seeds ± 95 % t-interval; min gap: the smallest distance "
+        "between the robot's and a pedestrian's disc over a run (negative: contact); time < "
+        "1.2 m: share of driving time with a pedestrian within 1.2 m."
     )
     write_table(
-        f"{NAME}_success", "All six worlds: success rate", success,
-        "Mean ± 95 % CI over 3 seeds of 20 goals each, global plan; the full table with the "
-        "failures and social metrics is all_worlds.md.",
+        f"{NAME}_success", "All six worlds: both success rates", success,
+        f"{GRID.seeds} seeds of 20 goals each, global plan. {SUCCESS_NOTES} ▲ / ▼: ahead of / "
+        f"behind {REFERENCE} at 95 %, paired on the same seeds (all_worlds.md has the "
+        "differences, the failures and the social metrics).",
     )  # fmt: skip
     return write_table(NAME, "All six worlds: every planner", rows, notes)
 

@@ -1,8 +1,9 @@
 """Table 1 of the paper: DRL-VO against CrowdSurfer, with the global plan and without it.
 
 Lobby (the training world), Cumberland and Square (unseen) at 35 and 55 pedestrians; the path
-is the prior-map global plan, or the straight start-goal segment ("no plan"); 20 goals, 3 seeds,
-mean ± 95 % CI. Run from the repository root:
+is the prior-map global plan, or the straight start-goal segment ("no plan"); 20 goals, 5 seeds.
+Both success rates with 95 % intervals, and CrowdSurfer against DRL-VO paired on the same seeds
+in every cell. Run from the repository root:
 
     python experiments/table1_comparison.py [--workers 2] [--fresh]
 
@@ -12,10 +13,12 @@ Writes experiments/results/table1_comparison.{md,csv} and table1_headline.{md,cs
 from common import (
     GLOBAL,
     NO_GLOBAL,
+    SUCCESS_NOTES,
+    VERDICT_NOTES,
     Figure,
     Grid,
     Variant,
-    group_metrics,
+    compare,
     parse_args,
     run_variant,
     write_table,
@@ -39,47 +42,47 @@ def paper_success(planner: str, world: str, peds: int, mode: str):
 
 def main(argv=None) -> str:
     args = parse_args(__doc__.splitlines()[0], argv)
-    metrics = {v.label: group_metrics(run_variant(NAME, v, GRID, args)) for v in VARIANTS}
+    results = {v.label: run_variant(NAME, v, GRID, args) for v in VARIANTS}
     rows, headline = [], []
     for mode in PLAN:
         for world in GRID.worlds:
             for peds in GRID.peds:
+                cell = (world, peds, mode)
                 for variant in VARIANTS:
-                    m = metrics[variant.label][(world, peds, mode)]
+                    m = results[variant.label].metrics(*cell)
                     rows.append({
                         "world": world, "peds": peds, "path": PLAN[mode],
                         "planner": variant.label,
-                        "success": Figure.of(m["success_rate"]),
-                        "paper success": paper_success(variant.label, world, peds, mode),
+                        "own success": Figure.of(m["success_rate"]),
+                        "paper success": Figure.of(m["paper_success_rate"]),
+                        "paper's figure": paper_success(variant.label, *cell),
+                        "ped-caused / trial": Figure.of(m["pedestrian_contacts_per_trial"]),
                         "time s": Figure.of(m["avg_time"], digits=1),
                         "length m": Figure.of(m["avg_path_length"], digits=1),
                         "speed m/s": Figure.of(m["avg_speed"]),
                     })  # fmt: skip
-                headline.append(compare(metrics, world, peds, mode))
+                drl, cs = results["DRL-VO"], results["CrowdSurfer"]
+                headline.append({
+                    "world": world, "peds": peds, "path": PLAN[mode],
+                    "CrowdSurfer own": Figure.of(cs.metrics(*cell)["success_rate"]),
+                    "DRL-VO own": Figure.of(drl.metrics(*cell)["success_rate"]),
+                    "CrowdSurfer paper": Figure.of(cs.metrics(*cell)["paper_success_rate"]),
+                    "DRL-VO paper": Figure.of(drl.metrics(*cell)["paper_success_rate"]),
+                    **compare(cs, drl, cell, "vs DRL-VO"),
+                })  # fmt: skip
     notes = (
-        "Mean ± 95 % CI over 3 seeds of the 20-goal protocol; time, length and speed over "
-        "successful trials only. The paper's per-cell CrowdSurfer figures are not in our "
-        "reference notes, only their range; its time, length and speed and its no-plan "
-        f"figures neither. Paper headline: {HEADLINE}."
+        f"{GRID.seeds} seeds of the 20-goal protocol. {SUCCESS_NOTES} Time, length and speed: "
+        "over the robot's own successful trials, mean over seeds ± 95 % t-interval. The "
+        "paper's per-cell CrowdSurfer figures are not in our reference notes, only their "
+        f"range; its time, length and speed and its no-plan figures neither. Paper headline: "
+        f"{HEADLINE}."
     )
     table = write_table(NAME, "Table 1: DRL-VO vs CrowdSurfer", rows, notes)
     summary = write_table(
-        "table1_headline", "Table 1 headline: CrowdSurfer's success minus DRL-VO's", headline,
-        "A cell holds when CrowdSurfer's mean success is higher; 'clear' when the 95 % CIs "
-        "do not overlap.",
+        "table1_headline", "Table 1 headline: CrowdSurfer against DRL-VO, paired by seed",
+        headline, f"{VERDICT_NOTES} Verdicts are CrowdSurfer's. {SUCCESS_NOTES}",
     )  # fmt: skip
     return table + "\n" + summary
-
-
-def compare(metrics, world: str, peds: int, mode: str) -> dict:
-    drl = metrics["DRL-VO"][(world, peds, mode)]["success_rate"]
-    cs = metrics["CrowdSurfer"][(world, peds, mode)]["success_rate"]
-    gap = cs["mean"] - drl["mean"]
-    overlap = abs(gap) <= (cs["ci95"] or 0.0) + (drl["ci95"] or 0.0)
-    verdict = ("holds" if gap > 0 else "fails") + ("" if overlap else ", clear")
-    return {"world": world, "peds": peds, "path": PLAN[mode], "DRL-VO": Figure.of(drl),
-            "CrowdSurfer": Figure.of(cs), "difference": Figure(gap),
-            "CrowdSurfer ahead": verdict}  # fmt: skip
 
 
 if __name__ == "__main__":
