@@ -25,6 +25,7 @@ ROBOT = "world/robot/body"
 HEADING = "world/robot/heading"
 LIDAR = "world/robot/lidar"
 PLANNER = "world/planner"  # debug layers: world/planner/<layer>
+CONTACTS = "world/contacts"  # the trial's contacts so far: world/contacts/<cause>
 
 EVENTS = "events"
 SPEED = "metrics/speed"
@@ -44,3 +45,6 @@ LIDAR_COLOUR: RGB = (255, 140, 0)
 PRIOR_COLOUR: RGB = (150, 150, 150)
 REFINED_COLOUR: RGB = (40, 170, 70)
 CHOSEN_COLOUR: RGB = (230, 30, 30)
+# Contact markers by cause: the robot's own collision stands out, the crowd's is muted.
+CONTACT_COLOUR: dict[str, RGB] = {"robot": (200, 0, 160), "pedestrian": (0, 160, 200)}
+CONTACT_MARKER = 0.12  # m, marker radius

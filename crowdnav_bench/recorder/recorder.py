@@ -74,6 +74,7 @@ class Recorder:
         self._time = 0.0
         self._debug_last: dict[str, np.ndarray] = {}  # last row of each debug layer seen
         self._finished = 0
+        self._contacts: dict[str, list] = {}  # cause -> contact points of the current trial
         self._successes = 0
 
     # ------------------------------------------------------------------ run
@@ -151,6 +152,9 @@ class Recorder:
         )
         stream.log(E.EVENTS, rr.TextLog(text, level=rr.TextLogLevel.INFO))
         self._log_state(env, None)  # a restart after a failure teleports the robot
+        for cause in self._contacts:  # markers show the current trial's contacts only
+            self._contacts[cause] = []
+            stream.log(f"{E.CONTACTS}/{cause}", rr.Points2D(np.zeros((0, 2), np.float32)))
 
     def trial_end(self, trial: int, record: Mapping[str, Any]) -> None:
         """Outcome event and the success rate so far, from the protocol's trial record."""
@@ -187,7 +191,30 @@ class Recorder:
                 self._log_debug(planner_debug)
         self._set_time(env)
         self._log_state(env, obs, info)
+        if info and info.get("contacts"):
+            self._log_contacts(info["contacts"])
         rows.step_done()
+
+    def _log_contacts(self, contacts: list[Mapping[str, Any]]) -> None:
+        """A marker at each contact that began in the step, coloured by who caused it, and an
+        event line with its measurements."""
+        stream = self._stamp()
+        for c in contacts:
+            cause = str(c["cause"])
+            self._contacts.setdefault(cause, []).append(c["position"])
+            text = (
+                f"contact, {cause}-caused: pedestrian {c['pedestrian']} at "
+                f"{math.degrees(c['bearing']):.0f} deg, closing {c['pedestrian_closing']:.2f} m/s, "
+                f"robot {c['robot_speed']:.2f} m/s (closing {c['robot_closing']:.2f})"
+            )
+            level = rr.TextLogLevel.ERROR if cause == "robot" else rr.TextLogLevel.WARN
+            stream.log(E.EVENTS, rr.TextLog(text, level=level))
+        for cause, points in self._contacts.items():
+            stream.log(
+                f"{E.CONTACTS}/{cause}",
+                rr.Points2D(np.asarray(points, np.float32).reshape(-1, 2), radii=E.CONTACT_MARKER,
+                            colors=E.CONTACT_COLOUR.get(cause, (255, 0, 0))),
+            )  # fmt: skip
 
     # ------------------------------------------------------------------ internals
     def _require(self) -> rr.RecordingStream:

@@ -12,6 +12,8 @@ import pytest
 rr = pytest.importorskip("rerun")
 from rerun.chunk import RrdReader  # noqa: E402
 
+from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv  # noqa: E402
+from crowdnav_bench.recorder import Recorder  # noqa: E402
 from crowdnav_bench.recorder import entities as E  # noqa: E402
 from crowdnav_bench.recorder.play import viewer_command  # noqa: E402
 
@@ -150,3 +152,42 @@ def test_rerun_rrd_verify_accepts_the_file(recorded):
         [*viewer_command(), "rrd", "verify", str(path)], capture_output=True, text=True, timeout=60
     )
     assert done.returncode == 0, done.stderr[-2000:]
+
+
+def record_contacts(path):
+    """People who ignore the robot walk into it parked (trial 0), then it drives straight on
+    into them (trial 1, which its own collision ends)."""
+    env = CrowdNavEnv("lobby", num_pedestrians=55, time_limit=40.0,
+                      sim_config={"crowd": {"robot_reaction": "invisible"}})  # fmt: skip
+    route = env.world.route
+    seen = {"robot": 0, "pedestrian": 0}
+    with Recorder(path) as rec:
+        obs, info = env.reset(seed=0, options={"start": (*route[0], 0.0), "goal": route[1]})
+        rec.begin_run(env, {"run_id": "contacts"})
+        for trial, speed in enumerate((0.0, 1.0)):
+            if trial:
+                obs, info = env.reset(options={"goal": route[2], "keep_crowd": True})
+            rec.trial_start(env, trial)
+            done = False
+            while not done:
+                obs, _, terminated, truncated, info = env.step((speed, 0.0))
+                rec.log_step(env, obs, info)
+                for c in info["contacts"]:
+                    seen[c["cause"]] += 1
+                done = terminated or truncated
+            rec.trial_end(trial, {"outcome": info["outcome"], "time": info["trial_time"]})
+    return seen, info["outcome"]
+
+
+def test_contacts_are_marked_by_cause(tmp_path):
+    path = tmp_path / "contacts.rrd"
+    seen, last_outcome = record_contacts(path)
+    assert seen["pedestrian"] >= 1 and seen["robot"] == 1 and last_outcome == "pedestrian_collision"
+    for cause, count in seen.items():
+        rows = temporal_rows(path, f"{E.CONTACTS}/{cause}", "Points2D:positions")
+        assert max(len(v) for _, _, v in rows) == count  # the trial's markers accumulate
+        colours = temporal_rows(path, f"{E.CONTACTS}/{cause}", "Points2D:colors")
+        assert colours, cause
+    texts = [v[0] for _, _, v in temporal_rows(path, E.EVENTS, "TextLog:text")]
+    assert sum("pedestrian-caused" in t for t in texts) == seen["pedestrian"]
+    assert sum("robot-caused" in t for t in texts) == 1
