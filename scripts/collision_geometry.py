@@ -1,39 +1,25 @@
-"""Where a planner's pedestrian collisions come from: who was moving, and from which side.
+"""Where a planner's pedestrian contacts come from: who caused them, from which side, how fast.
 
     python scripts/collision_geometry.py --planner crowdsurfer --world lobby --peds 35 --trials 30
 
-Drives `--trials` random start/goal trials (env seeds `--seed` onwards; an env episode ends at
-the first collision) and, for each pedestrian collision, looks at the control step before the
-contact: the bearing of the pedestrian that was hit, in the robot frame (front within 45°,
-side, behind beyond 135°), the robot's speed, and how fast each of the two was closing the gap.
-Prints the shares and medians.
+Drives `--trials` random start/goal trials (env seeds `--seed` onwards; an episode ends at the
+robot's own collision, goes on through contacts pedestrians cause) and reads every contact the
+env measured at its first substep (`info["contacts"]`, crowdnav_bench.sim.contacts): its cause,
+the bearing of the pedestrian in the robot frame (front within 45 deg, side, behind beyond 135),
+the robot's speed, and how fast each of the two was closing the gap. Prints the shares and
+medians per cause. `--sim-option KEY=VALUE` sets simulator settings (crowd.robot_reaction=...).
 """
 
 from __future__ import annotations
 
 import argparse
-import math
+import json
 
 import numpy as np
 
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
+from crowdnav_bench.eval.cli import UsageError, parse_sim_options
 from crowdnav_bench.planning import make_planner
-
-
-def contact_geometry(sim) -> dict[str, float]:
-    """The pedestrian nearest the robot: bearing (deg, robot frame), and the speeds (m/s) at
-    which the pedestrian and the robot close the distance between them."""
-    robot = sim.robot
-    offsets = sim.ped_pos - [robot.x, robot.y]
-    k = int(np.argmin(np.hypot(*offsets.T)))
-    toward = offsets[k] / np.linalg.norm(offsets[k])
-    angle = math.atan2(offsets[k, 1], offsets[k, 0]) - robot.yaw
-    return {
-        "bearing": math.degrees(math.remainder(angle, 2 * math.pi)),
-        "robot_speed": robot.v,
-        "pedestrian_closing": float(-sim.ped_vel[k] @ toward),
-        "robot_closing": float(robot.world_velocity @ toward),
-    }
 
 
 def main() -> None:
@@ -43,42 +29,44 @@ def main() -> None:
     parser.add_argument("--peds", type=int, default=35)
     parser.add_argument("--trials", type=int, default=30)
     parser.add_argument("--seed", type=int, default=500)
+    parser.add_argument("--sim-option", action="append", default=[], metavar="KEY=VALUE")
     args = parser.parse_args()
 
+    try:
+        sim = parse_sim_options(args.sim_option)
+    except UsageError as exc:
+        parser.error(str(exc))
     planner = make_planner(args.planner)
     # Each planner runs at its own control period (DRL-VO refuses any but its 20 Hz).
-    env = CrowdNavEnv(
-        world=args.world, num_pedestrians=args.peds, control_period=float(planner.control_period)
-    )
-    hits, outcomes = [], []
+    env = CrowdNavEnv(world=args.world, num_pedestrians=args.peds, sim_config=sim or None,
+                      control_period=float(planner.control_period))  # fmt: skip
+    contacts, outcomes = [], []
     for trial in range(args.trials):
         obs, _ = env.reset(seed=args.seed + trial)
         planner.reset({**env.env_info(), "seed": trial})
         while True:
-            before = contact_geometry(env.sim) if len(env.sim.ped_pos) else None
             obs, _, terminated, truncated, info = env.step(planner.act(obs))
-            if info["pedestrian_collision"] and before is not None:
-                hits.append(before)
+            contacts += info["contacts"]
             if terminated or truncated:
                 outcomes.append(info["outcome"])
                 break
-    print(f"{args.planner}, {args.world}, {args.peds} pedestrians, {args.trials} trials:",
-          {o: outcomes.count(o) for o in sorted(set(outcomes))})  # fmt: skip
-    if not hits:
-        return
-    b = np.abs([h["bearing"] for h in hits])
-    v = np.array([h["robot_speed"] for h in hits])
-    ped = np.array([h["pedestrian_closing"] for h in hits])
-    rob = np.array([h["robot_closing"] for h in hits])
-    print(
-        f"{len(hits)} pedestrian collisions; pedestrian in front {np.mean(b < 45):.2f}, "
-        f"at the side {np.mean((b >= 45) & (b <= 135)):.2f}, behind {np.mean(b > 135):.2f}"
-    )
-    print(f"robot speed: median {np.median(v):.2f} m/s, below 0.1 m/s in {np.mean(v < 0.1):.2f}")
-    print(
-        f"closing speed: pedestrian median {np.median(ped):.2f}, robot median "
-        f"{np.median(rob):.2f} m/s; the pedestrian closes faster in {np.mean(ped > rob):.2f}"
-    )
+    print(f"{args.planner}, {args.world}, {args.peds} pedestrians, {args.trials} trials, "
+          f"{json.dumps(sim)}:", {o: outcomes.count(o) for o in sorted(set(outcomes))})  # fmt: skip
+    for cause in ("robot", "pedestrian"):
+        hits = [c for c in contacts if c["cause"] == cause]
+        if not hits:
+            print(f"no {cause}-caused contacts")
+            continue
+        b = np.abs(np.degrees([h["bearing"] for h in hits]))
+        v = np.array([h["robot_speed"] for h in hits])
+        ped = np.array([h["pedestrian_closing"] for h in hits])
+        rob = np.array([h["robot_closing"] for h in hits])
+        print(
+            f"{len(hits)} {cause}-caused contacts; pedestrian in front {np.mean(b < 45):.2f}, "
+            f"at the side {np.mean((b >= 45) & (b <= 135)):.2f}, behind {np.mean(b > 135):.2f}; "
+            f"robot speed median {np.median(v):.2f} m/s (below 0.1 in {np.mean(v < 0.1):.2f}); "
+            f"closing: pedestrian median {np.median(ped):.2f}, robot {np.median(rob):.2f} m/s"
+        )
 
 
 if __name__ == "__main__":

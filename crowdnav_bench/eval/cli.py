@@ -118,6 +118,11 @@ def parse_options(args: argparse.Namespace) -> dict[str, Any]:
     return given
 
 
+def parse_sim_options(texts: list[str]) -> dict[str, Any]:
+    """``["crowd.radius=0.25", ...]`` -> checked nested SimConfig overrides (`sim_overrides`)."""
+    return sim_overrides(dict(_key_value(kv, "--sim-option") for kv in texts))
+
+
 def sim_overrides(options: dict[str, Any]) -> dict[str, Any]:
     """``{"crowd.radius": 0.25}`` -> ``{"crowd": {"radius": 0.25}}``, checked against SimConfig;
     a key that names no setting is a UsageError naming it."""
