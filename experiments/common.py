@@ -74,7 +74,7 @@ def parse_args(description: str, argv: Sequence[str] | None = None) -> argparse.
     parser.add_argument("--fresh", action="store_true", help="delete stored runs, run again")
     parser.add_argument("--no-progress", dest="progress", action="store_false")
     parser.add_argument("--mix-platforms", action="store_true",
-                        help="finish runs started on a platform with another fingerprint")  # fmt: skip
+                        help="finish runs begun on another platform")  # fmt: skip
     args = parser.parse_args(argv)
     if args.workers < 1:
         parser.error(f"--workers must be >= 1, got {args.workers}")

@@ -110,7 +110,8 @@ class CrowdNavEnv(gym.Env):
       stays on the prior map.
     * ``control_period``: seconds per step (0.1); ``sim_config``: a `SimConfig` or dict of
       overrides, e.g. ``{"crowd": {"robot_reaction": "pedsim", "radius": 0.25}}`` (the crowd's
-      reaction to the robot: invisible, pedsim, attentive (default) or wall); ``goal_tolerance``; ``time_limit`` (seconds, None = from the path length);
+      reaction to the robot: invisible, pedsim, attentive (default) or wall); ``goal_tolerance``;
+      ``time_limit`` (seconds, None = from the path length);
       ``min_goal_distance`` / ``max_goal_distance`` for random start/goal pairs;
       ``path_points`` / ``path_spacing``; ``reward``: a `RewardConfig`; ``render_mode``:
       ``"rgb_array"`` or None.

@@ -86,7 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
     add("--out", help="output folder (default results/<sweep name>)")
     add("--resume", action="store_true", help="finish the sweep already in --out")
     add("--mix-platforms", action="store_true",
-        help="with --resume: finish a sweep started on a platform with another fingerprint")  # fmt: skip
+        help="with --resume: finish a sweep begun on another platform")  # fmt: skip
     add("--record", metavar="FILE.rrd",
         help="rerun recording, one file per run (several runs: FILE.<run id>.rrd)")  # fmt: skip
     add("--no-progress", dest="progress", action="store_false", help="no progress bars")

@@ -3,10 +3,11 @@
 Trial i drives from where trial i-1 ended to route goal i. A trial succeeds when the env
 reports the goal reached (within the goal tolerance) before any robot-caused or static collision
 and within the time limit; pedestrian-caused contacts do not end it, they are counted (and a
-trial with none at all is also a success by the paper's stricter count). After a failure the robot is put at the goal it failed to reach, keeping its heading,
-and the next trial starts there; the crowd is never reset within a run. A planner that raises,
-runs past the spec's per-call deadline (``step_deadline``), or returns a command that is not two
-finite numbers, fails only the current trial (``planner_error``, the reason recorded).
+trial with none at all is also a success by the paper's stricter count). After a failure the
+robot is put at the goal it failed to reach, keeping its heading, and the next trial starts
+there; the crowd is never reset within a run. A planner that raises, runs past the spec's
+per-call deadline (``step_deadline``), or returns a command that is not two finite numbers,
+fails only the current trial (``planner_error``, the reason recorded).
 """
 
 from __future__ import annotations

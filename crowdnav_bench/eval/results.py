@@ -31,9 +31,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from crowdnav_bench.eval.stats import aggregate
 from crowdnav_bench.eval.platform import fingerprint_id
 from crowdnav_bench.eval.spec import RunSpec
+from crowdnav_bench.eval.stats import aggregate
 
 FORMAT = "crowdnav_bench.results/1"
 SWEEP, TRIALS, SUMMARY_JSON, SUMMARY_CSV = (

@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, fields, is_dataclass
 
-
 # The crowd's reaction to the robot: level name -> the code the social-force kernel takes.
 REACTIONS = {"invisible": 0, "pedsim": 1, "attentive": 2, "wall": 3}
 
