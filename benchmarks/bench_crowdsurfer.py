@@ -6,9 +6,11 @@
 Scene: the PRIEST benchmark's corridor (100 static points after downsampling, 10 tracked
 pedestrians), a fresh random variant every step. Stages: features + perception net, the
 PixelCNN's autoregressive sampling of ``--samples`` index sequences, VQ-VAE decoding, and the 2
-PRIEST iterations from the decoded population. Prints median and p95 of each and of the total.
-``--latents`` instead times sampling + decoding alone for networks of the shipped sizes with L
-latent codes each (untrained: the cost does not depend on the weights).
+PRIEST iterations from the decoded population. The networks run on the planner's
+kernel-independent float64 path (planners/crowdsurfer/inference.py). Prints median and p95 of
+each and of the total. ``--latents`` instead times sampling + decoding alone for networks of
+the shipped sizes with L latent codes each (untrained weights: the cost depends on them only
+through how many drawn prefixes coincide).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 from bench_priest import make_scene  # noqa: E402
 
+from crowdnav_bench.planners.crowdsurfer.inference import ExactDecoder, ExactSampler  # noqa: E402
 from crowdnav_bench.planners.crowdsurfer.models import (  # noqa: E402
     ConditionalPixelCNN,
     TrajectoryVQVAE,
@@ -56,16 +59,16 @@ def measure(planner: CrowdSurferPlanner, steps: int, seed: int) -> dict[str, np.
     return {k: 1e3 * np.asarray(v) for k, v in times.items()}
 
 
-@torch.inference_mode()
 def sampling_cost(num_latents: int, samples: int, steps: int) -> np.ndarray:
-    prior, vqvae = ConditionalPixelCNN(num_latents=num_latents), TrajectoryVQVAE(num_latents)
-    prior.eval(), vqvae.eval()
-    gen = torch.Generator().manual_seed(0)
+    torch.manual_seed(0)
+    prior = ExactSampler(ConditionalPixelCNN(num_latents=num_latents).eval())
+    decoder = ExactDecoder(TrajectoryVQVAE(num_latents).eval())
+    rng = np.random.default_rng(0)
     times = []
     for k in range(steps + 3):
-        cond = torch.randn(1, 128, generator=gen)
+        cond = rng.standard_normal(128)
         t0 = time.perf_counter()
-        vqvae.decode_indices(prior.sample(cond, samples, gen))
+        decoder(prior(cond, samples, rng))
         if k >= 3:
             times.append(time.perf_counter() - t0)
     return 1e3 * np.asarray(times)

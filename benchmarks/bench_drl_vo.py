@@ -4,8 +4,10 @@
     python benchmarks/bench_drl_vo.py --skip-training  # latency and networks only
 
 Latency is the planner's whole ``act`` (preprocessing + network + action scaling) on real
-observations of Lobby with 55 pedestrians, after a warm-up; target <= 5 ms median. Throughput
-runs the training script's PPO (2 worker envs, no warm start) for a few updates in a temporary
+observations of Lobby with 55 pedestrians, after a warm-up; target <= 5 ms median. Each
+network's policy mean is timed on torch (what training runs) and on the planner's
+kernel-independent float64 path (`inference.ExactPolicy`, what ``act`` runs). Throughput runs
+the training script's PPO (2 worker envs, no warm start) for a few updates in a temporary
 directory and reports env steps per second of wall time, updates included.
 """
 
@@ -20,9 +22,9 @@ from dataclasses import replace
 import numpy as np
 import torch
 
-from crowdnav_bench.baselines.drl_vo.network import NETWORKS
+from crowdnav_bench.baselines.drl_vo.inference import ExactPolicy
 from crowdnav_bench.baselines.drl_vo.planner import DrlVoPlanner
-from crowdnav_bench.baselines.drl_vo.preprocess import DrlVoPreprocessor, observation_space
+from crowdnav_bench.baselines.drl_vo.preprocess import DrlVoPreprocessor
 from crowdnav_bench.baselines.drl_vo.weights import DEFAULT_WEIGHTS, build_policy
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 
@@ -31,22 +33,34 @@ def percentile(values: list[float], q: float) -> float:
     return float(np.percentile(values, q))
 
 
+def median_ms(call, repeats: int, warmup: int = 10) -> tuple[float, float]:
+    times = []
+    for i in range(repeats + warmup):
+        t = time.perf_counter()
+        call()
+        if i >= warmup:
+            times.append(time.perf_counter() - t)
+    return statistics.median(times) * 1e3, percentile(times, 95) * 1e3
+
+
 def bench_networks(repeats: int) -> None:
+    """Policy mean (extractor + heads) per network, torch and the exact path."""
     torch.set_num_threads(1)
-    batch = {"image": torch.rand(1, 3, 80, 80) * 2 - 1, "goal": torch.zeros(1, 2)}
-    for name, cls in NETWORKS.items():
-        net = cls(observation_space()).eval()
-        params = sum(p.numel() for p in net.parameters())
-        times = []
+    image = np.random.default_rng(0).uniform(-1, 1, (3, 80, 80)).astype(np.float32)
+    goal = np.zeros(2, np.float32)
+    batch = {"image": torch.from_numpy(image)[None], "goal": torch.from_numpy(goal)[None]}
+    for name in ("light", "paper"):
+        policy = build_policy(name)
+        policy.set_training_mode(False)
+        params = sum(p.numel() for p in policy.features_extractor.parameters())
+        exact = ExactPolicy(policy)
+        n = repeats if name == "light" else max(repeats // 10, 3)
         with torch.inference_mode():
-            for i in range(repeats + 10):
-                t = time.perf_counter()
-                net(batch)
-                if i >= 10:
-                    times.append(time.perf_counter() - t)
-        print(f"network {name:5s}: {params / 1e6:.3f} M parameters (extractor), forward "
-              f"median {statistics.median(times) * 1e3:.2f} ms, p95 "
-              f"{percentile(times, 95) * 1e3:.2f} ms (1 thread, batch 1)")  # fmt: skip
+            tm, tp = median_ms(lambda p=policy: p._predict(batch, deterministic=True), n)
+        em, ep = median_ms(lambda e=exact: e(image, goal), n, warmup=2)
+        print(f"network {name:5s}: {params / 1e6:.3f} M parameters (extractor); policy mean "
+              f"torch median {tm:.2f} ms (p95 {tp:.2f}), exact float64 median {em:.2f} ms "
+              f"(p95 {ep:.2f}) (1 thread, batch 1)")  # fmt: skip
 
 
 def bench_latency(steps: int, weights: str | None) -> None:

@@ -9,14 +9,20 @@ is the avoiding the crowd does for the robot, so a planner is only as good as it
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .common import ClassicalPlanner, bearing, limit_command, measured_velocity, path_point
+from .common import (
+    ClassicalPlanner,
+    bearing,
+    cos_squared,
+    limit_command,
+    measured_velocity,
+    path_point,
+)
 
 
 @dataclass(frozen=True)
@@ -41,7 +47,7 @@ class BlindPlanner(ClassicalPlanner):
         dist = float(np.hypot(*target))
         curvature = 2.0 * float(target[1]) / max(dist * dist, 1e-6)
         v = 0.0 if abs(heading) > cfg.turn_in_place else min(cfg.cruise_speed, robot["v_max"])
-        v *= math.cos(heading) ** 2
+        v *= cos_squared(heading)
         w = v * curvature if v > 0.05 else cfg.heading_gain * heading
         self.debug = {"target": target, "curvature": curvature}
         return limit_command(v, w, velocity, robot, self.control_period)

@@ -9,6 +9,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from crowdnav_bench import fpmath  # CPU-independent exp/sin/cos/atan2
+
 
 class ClassicalPlanner:
     """What the three classical planners share: a settings dataclass with keyword overrides, and
@@ -40,7 +42,7 @@ class LidarGeometry:
         n = int(lidar["num_beams"])
         self.angles = float(lidar["angle_min"]) + float(lidar["angle_increment"]) * np.arange(n)
         self.range_max = float(lidar["range_max"])
-        self.cos, self.sin = np.cos(self.angles), np.sin(self.angles)
+        self.sin, self.cos = fpmath.sincos_array(self.angles)
 
     def points(self, scan: np.ndarray, max_range: float, bins: int | None = None) -> np.ndarray:
         """Scan hits closer than ``max_range`` as (k, 2) points.
@@ -117,7 +119,13 @@ def path_point(obs: Mapping[str, np.ndarray], lookahead: float) -> np.ndarray:
 
 
 def bearing(point: np.ndarray) -> float:
-    return math.atan2(float(point[1]), float(point[0]))
+    return fpmath.atan2(float(point[1]), float(point[0]))
+
+
+def cos_squared(angle: float) -> float:
+    """cos(angle)**2 with the CPU-independent cosine (libm's and ``**`` differ per CPU)."""
+    c = fpmath.sincos(angle)[1]
+    return c * c
 
 
 def limit_command(

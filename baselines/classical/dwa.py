@@ -18,6 +18,8 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from crowdnav_bench import fpmath  # CPU-independent exp/sin/cos/atan2
+
 from .common import (
     ClassicalPlanner,
     bearing,
@@ -86,8 +88,9 @@ class DWAPlanner(ClassicalPlanner):
         theta = w * t
         straight = np.abs(w) < 1e-6
         safe_w = np.where(straight, 1.0, w)
-        x = np.where(straight, v * t, v * np.sin(theta) / safe_w)
-        y = np.where(straight, 0.0, v * (1.0 - np.cos(theta)) / safe_w)
+        sin, cos = fpmath.sincos_array(theta)  # numpy's sin/cos are libm's, per CPU
+        x = np.where(straight, v * t, v * sin / safe_w)
+        y = np.where(straight, 0.0, v * (1.0 - cos) / safe_w)
         return np.stack([x, y], axis=-1), theta
 
     # ------------------------------------------------------------------ scoring
@@ -126,7 +129,8 @@ class DWAPlanner(ClassicalPlanner):
         to_sub = sub[None, :] - pos[:, -1]
         heading_err = np.abs(
             np.remainder(
-                np.arctan2(to_sub[:, 1], to_sub[:, 0]) - theta[:, -1] + math.pi, 2 * math.pi
+                fpmath.atan2_array(to_sub[:, 1], to_sub[:, 0]) - theta[:, -1] + math.pi,
+                2 * math.pi,
             )
             - math.pi
         )

@@ -15,7 +15,16 @@ from typing import Any
 
 import numpy as np
 
-from .common import ClassicalPlanner, bearing, limit_command, measured_velocity, path_point
+from crowdnav_bench import fpmath  # CPU-independent exp/sin/cos/atan2
+
+from .common import (
+    ClassicalPlanner,
+    bearing,
+    cos_squared,
+    limit_command,
+    measured_velocity,
+    path_point,
+)
 
 
 @dataclass(frozen=True)
@@ -49,7 +58,7 @@ class PurePursuitPlanner(ClassicalPlanner):
         if abs(heading) > cfg.turn_in_place:
             v_cap = 0.0
         else:  # ease in: full speed only when the target is nearly straight ahead
-            v_cap *= math.cos(heading) ** 2
+            v_cap *= cos_squared(heading)
         free = self.free_arc(obs["scan"], curvature)
         v_brake = math.sqrt(2.0 * cfg.brake_decel * max(free - cfg.stop_distance, 0.0))
         v = min(v_cap, v_brake)
@@ -71,7 +80,7 @@ class PurePursuitPlanner(ClassicalPlanner):
         else:
             r = 1.0 / curvature  # signed turning radius, centre at (0, r)
             lateral = np.abs(np.hypot(x, y - r) - abs(r))
-            angle = np.mod(np.arctan2(x, np.sign(r) * (r - y)), 2 * math.pi)
+            angle = np.mod(fpmath.atan2_array(x, np.sign(r) * (r - y)), 2 * math.pi)
             s = (angle * abs(r))[lateral < half_width]
         # The robot's disc reaches obstacles half a width before its centre does.
         s = s - half_width

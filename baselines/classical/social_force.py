@@ -10,12 +10,13 @@ the heading.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+from crowdnav_bench import fpmath  # CPU-independent exp/sin/cos/atan2
 
 from .common import (
     ClassicalPlanner,
@@ -69,9 +70,12 @@ class SocialForcePlanner(ClassicalPlanner):
                 d = np.hypot(where[:, 0], where[:, 1])
                 n = -where / np.maximum(d, 1e-6)[:, None]  # from the pedestrian to the robot
                 gap = d - self.robot["radius"] - self.ped_radius
-                cos_phi = -(n @ heading)  # 1 when the pedestrian is straight ahead
+                # 1 when the pedestrian is straight ahead; written out, not ``n @ heading``
+                # (BLAS, whose kernel and so whose rounding depends on the CPU)
+                cos_phi = -(n[:, 0] * heading[0] + n[:, 1] * heading[1])
                 weight = cfg.anisotropy + (1 - cfg.anisotropy) * (1 + cos_phi) / 2
-                mag = cfg.pedestrian_strength * np.exp(-gap / cfg.pedestrian_range) * weight
+                mag = cfg.pedestrian_strength * fpmath.exp_array(-gap / cfg.pedestrian_range)
+                mag = mag * weight
                 f_ped += 0.5 * (mag[:, None] * n).sum(axis=0)
 
         pts = self.lidar.points(obs["scan"], cfg.obstacle_cutoff, cfg.scan_bins)
@@ -81,7 +85,8 @@ class SocialForcePlanner(ClassicalPlanner):
             d = np.hypot(pts[:, 0], pts[:, 1])
             n = -pts / np.maximum(d, 1e-6)[:, None]
             gap = d - self.robot["radius"]
-            f_obs = (cfg.obstacle_strength * np.exp(-gap / cfg.obstacle_range)[:, None] * n).sum(0)
+            push = cfg.obstacle_strength * fpmath.exp_array(-gap / cfg.obstacle_range)
+            f_obs = (push[:, None] * n).sum(0)
         return {"desired": desired, "pedestrians": f_ped, "obstacles": f_obs, "subgoal": sub}
 
     def act(self, obs: Mapping[str, np.ndarray]) -> np.ndarray:
@@ -97,7 +102,8 @@ class SocialForcePlanner(ClassicalPlanner):
         if speed > self.robot["v_max"]:
             target *= self.robot["v_max"] / speed
         angle = bearing(target) if speed > 1e-3 else bearing(f["subgoal"])
-        v = float(np.hypot(*target)) * max(math.cos(angle), 0.0) ** 2
+        ease = max(fpmath.sincos(angle)[1], 0.0)  # the CPU-independent cosine, squared
+        v = float(np.hypot(*target)) * (ease * ease)
         w = cfg.heading_gain * angle
         self.debug = {**f, "target_velocity": target}
         return limit_command(v, w, np.array([v0, w0]), self.robot, self.control_period)

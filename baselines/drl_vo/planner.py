@@ -1,4 +1,8 @@
-"""The ``drl_vo`` planner: the trained DRL-VO policy behind the evaluator's interface."""
+"""The ``drl_vo`` planner: the trained DRL-VO policy behind the evaluator's interface.
+
+The policy's mean action is computed by `inference.ExactPolicy` (float64, fixed-order numba
+loops) rather than by torch's CPU kernels, whose results depend on the processor (issue 19).
+"""
 
 from __future__ import annotations
 
@@ -10,6 +14,7 @@ import numpy as np
 import torch
 
 from .actions import ActionScaler
+from .inference import ExactPolicy
 from .preprocess import DrlVoPreprocessor
 from .weights import load_policy
 
@@ -23,11 +28,16 @@ class DrlVoPlanner:
     control_period = CONTROL_PERIOD
 
     def __init__(self, weights: str | os.PathLike | None = None, threads: int | None = 1):
-        # One thread by default: the evaluator runs several planners in parallel processes and
-        # the light network needs well under a millisecond per step anyway.
+        # One thread by default: the evaluator runs several planners in parallel processes. (The
+        # action itself is single-threaded numba; this bounds whatever still uses torch.)
         if threads is not None:
             torch.set_num_threads(int(threads))
-        self.policy, self.meta = load_policy(weights)
+        self.policy, self.meta = load_policy(weights)  # torch policy, kept for its users
+        self.exact = ExactPolicy(self.policy)
+        # Compile (or load from numba's cache) the kernels now, not in the first act, which
+        # runs under the evaluator's step deadline.
+        shape = self.policy.observation_space["image"].shape
+        self.exact(np.zeros(shape, np.float32), np.zeros(2, np.float32))
         self.debug: dict[str, Any] = {}
         self._prep: DrlVoPreprocessor | None = None
         self._scaler: ActionScaler | None = None
@@ -46,9 +56,7 @@ class DrlVoPlanner:
         if self._prep is None or self._scaler is None:
             raise RuntimeError("DrlVoPlanner.act called before reset(env_info)")
         net_obs = self._prep(obs)
-        with torch.inference_mode():
-            batch = {k: torch.as_tensor(v)[None] for k, v in net_obs.items()}
-            action = self.policy._predict(batch, deterministic=True)[0].numpy()
+        action = self.exact(net_obs["image"], net_obs["goal"])
         # policy_mean: the Gaussian's mean in [-1, 1] units before clipping (past 1 = saturated).
         self.debug = {"subgoal": net_obs["goal"] * self._prep.cfg.goal_scale, "policy_mean": action}
         return self._scaler.to_robot(action)

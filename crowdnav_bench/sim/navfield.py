@@ -18,6 +18,7 @@ import numba
 import numpy as np
 from skimage.graph import MCP_Geometric
 
+from crowdnav_bench.fpmath import exp as fp_exp
 from crowdnav_bench.sim.physics import _point_segment, _segment_distance
 from crowdnav_bench.sim.social_force import EdgeGrid, _closest_static
 
@@ -102,6 +103,18 @@ def _clear_walk(centres, target, edges, discs, clearance):
     return out
 
 
+@numba.njit(cache=True)
+def _wall_costs(dist, clearance):
+    """1 + 2 exp(-(d - clearance) / 0.3) where d > clearance, inf elsewhere (the CPU-independent
+    exp: numpy's float64 exp runs CPU-specific SIMD code, which moved every world's field)."""
+    out = np.empty(dist.shape)
+    for i in range(dist.shape[0]):
+        for j in range(dist.shape[1]):
+            d = dist[i, j]
+            out[i, j] = 1.0 + 2.0 * fp_exp(-(d - clearance) / 0.3) if d > clearance else np.inf
+    return out
+
+
 def build_navfield(
     grid: EdgeGrid,
     bounds: tuple[float, float, float, float],
@@ -122,7 +135,7 @@ def build_navfield(
         grid.discs,
     ).reshape(nx, ny)  # fmt: skip
     # Free cells cost more near walls so detours keep a body's width off them.
-    costs = np.where(dist > clearance, 1.0 + 2.0 * np.exp(-(dist - clearance) / 0.3), np.inf)
+    costs = _wall_costs(dist, clearance)
     targets = np.asarray(targets, dtype=float).reshape(-1, 2)
     visible = np.zeros((len(targets), nx, ny), dtype=bool)
     direction = np.zeros((len(targets), nx, ny, 2))

@@ -195,9 +195,11 @@ class Simulator:
         if len(self.ped_pos) == 0:
             return tracks, mask
         c, s = math.cos(self.robot.yaw), math.sin(self.robot.yaw)
-        rot = np.array([[c, s], [-s, c]])  # world -> robot frame
-        rel = (self.ped_pos - [self.robot.x, self.robot.y]) @ rot.T
-        vel = self.ped_vel @ rot.T
+        # world -> robot frame, written out: `@` would call OpenBLAS, whose dgemm kernel (FMA or
+        # not) depends on the CPU (issue 19)
+        d, v = self.ped_pos - [self.robot.x, self.robot.y], self.ped_vel
+        rel = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=1)
+        vel = np.stack([c * v[:, 0] + s * v[:, 1], -s * v[:, 0] + c * v[:, 1]], axis=1)
         dist = np.hypot(rel[:, 0], rel[:, 1])
         order = np.argsort(dist, kind="stable")
         order = order[dist[order] <= self.cfg.tracking_radius][:m]

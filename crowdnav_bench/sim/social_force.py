@@ -23,9 +23,11 @@ How people treat the robot is the crowd's reaction level (`REACTIONS`, CrowdConf
 * ``wall``: the robot's disc repels like a wall (the obstacle term, measured from its surface)
   and is no agent: people keep clear even of a robot that drives at them.
 
-The kernel is compiled with numba (no fastmath, no parallelism: results are bit-identical from
-run to run and process to process). Static edges are looked up through a uniform grid whose
-cells list the edges within the obstacle cut-off, so the cost does not grow with the world size.
+The kernel is compiled with numba (no fastmath, so no fused multiply-adds, no parallelism:
+results are bit-identical from run to run and process to process) and takes exp and atan2 from
+`crowdnav_bench.fpmath`, not libm, whose variants differ per CPU (issue 19). Static edges are
+looked up through a uniform grid whose cells list the edges within the obstacle cut-off, so the
+cost does not grow with the world size.
 """
 
 from __future__ import annotations
@@ -36,6 +38,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from crowdnav_bench.fpmath import atan2 as fp_atan2
+from crowdnav_bench.fpmath import exp as fp_exp
 from crowdnav_bench.sim.config import CrowdConfig
 from crowdnav_bench.world.geometry import StaticGeometry
 
@@ -129,10 +133,10 @@ def _interaction(dx, dy, dist, vdx, vdy, lam, gamma, n, n_prime, skip_ratio):
     if dist > skip_ratio * b:  # exp(-dist / b) below the threshold: no measurable push
         return 0.0, 0.0
     ix, iy = ix / length, iy / length
-    theta = math.atan2(ix * ey - iy * ex, ix * ex + iy * ey)
+    theta = fp_atan2(ix * ey - iy * ex, ix * ex + iy * ey)
     sign = 0.0 if theta == 0.0 else (1.0 if theta > 0.0 else -1.0)
-    amount_v = -math.exp(-dist / b - (n_prime * b * theta) ** 2)
-    amount_a = -sign * math.exp(-dist / b - (n * b * theta) ** 2)
+    amount_v = -fp_exp(-dist / b - (n_prime * b * theta) ** 2)
+    amount_a = -sign * fp_exp(-dist / b - (n * b * theta) ** 2)
     # velocity part along the interaction direction, angular part along its left normal
     return amount_v * ix - amount_a * iy, amount_v * iy + amount_a * ix
 
@@ -215,14 +219,14 @@ def social_force_velocities(
             px, py, grid_origin, cell_size, nx, ny, starts, indices, edges, discs
         )
         if d < obstacle_cutoff and d > 1e-12:
-            amount = f_obs * math.exp(-(d - radius) / sigma) / d
+            amount = f_obs * fp_exp(-(d - radius) / sigma) / d
             ax += amount * ox
             ay += amount * oy
         if reaction >= 2 and robot_dist > 1e-9:  # the robot's disc as a wall
             d = robot_dist - robot_radius  # from the pedestrian's centre to the robot's surface
             reach = sigma if reaction == 3 else keep_off  # attentive: a short-range push only
             if d < obstacle_cutoff:
-                amount = f_obs * math.exp(-(d - radius) / reach) / robot_dist
+                amount = f_obs * fp_exp(-(d - radius) / reach) / robot_dist
                 ax -= amount * rdx
                 ay -= amount * rdy
         nvx, nvy = vx + ax * dt, vy + ay * dt

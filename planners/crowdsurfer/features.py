@@ -13,6 +13,10 @@
 
 The expert data pipeline stores exactly these arrays, and the planner feeds them to the networks
 through the same `FeatureBuilder`, so training and inference cannot drift apart.
+
+Sines and cosines come from PRIEST's `fpmath` (numpy's and libm's pick CPU-specific code that
+differs in the last bit) and the frame changes are written out rather than left to BLAS, so
+these features are the same bits on every CPU (issue 19).
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from crowdnav_bench.fpmath import sincos, sincos_array
 from crowdnav_bench.planners.priest.planner import subgoal_and_reference
 
 MAP_RADIUS = 5.0  # m
@@ -49,7 +54,8 @@ def occupancy_map(scan: np.ndarray, fov: float = SCAN_FOV) -> np.ndarray:
     scan = np.nan_to_num(np.asarray(scan, dtype=np.float64), nan=np.inf, posinf=np.inf)
     n = scan.size
     angles = -fov / 2 + np.arange(n) * (fov / max(n, 1))  # the env's beam i, as PRIEST's
-    x, y = scan * np.cos(angles), scan * np.sin(angles)
+    sin, cos = sincos_array(angles)
+    x, y = scan * cos, scan * sin
     grid = np.zeros((MAP_SIZE, MAP_SIZE), dtype=bool)
     ok = np.isfinite(scan) & (np.abs(x) < MAP_RADIUS) & (np.abs(y) < MAP_RADIUS)
     rows = np.floor((x[ok] + MAP_RADIUS) / MAP_CELL).astype(np.int64)
@@ -66,7 +72,9 @@ def _nearest(obs: Mapping[str, np.ndarray]) -> np.ndarray:
     valid = np.ones(len(peds), bool) if mask is None else np.asarray(mask).reshape(-1) > 0.5
     valid &= np.all(np.isfinite(peds), axis=1)
     peds = peds[valid]
-    order = np.argsort(np.hypot(peds[:, 0], peds[:, 1]), kind="stable")[:NEAREST]
+    # sqrt is correctly rounded everywhere (np.hypot is libm's and may not be)
+    distance = np.sqrt(peds[:, 0] * peds[:, 0] + peds[:, 1] * peds[:, 1])
+    order = np.argsort(distance, kind="stable")[:NEAREST]
     out = np.full((NEAREST, 4), np.nan)
     out[: len(order)] = peds[order]
     return out
@@ -88,8 +96,8 @@ class FeatureBuilder:
         v, w = velocity
         dt = self.control_period
         x, y, th = self._pose
-        mid = th + 0.5 * w * dt
-        self._pose = np.array([x + v * dt * np.cos(mid), y + v * dt * np.sin(mid), th + w * dt])
+        s, c = sincos(th + 0.5 * w * dt)
+        self._pose = np.array([x + v * dt * c, y + v * dt * s, th + w * dt])
 
     def __call__(self, obs: Mapping[str, np.ndarray]) -> Features:
         velocity = np.nan_to_num(np.asarray(obs.get("velocity", np.zeros(2)), np.float64)[:2])
@@ -99,21 +107,23 @@ class FeatureBuilder:
         peds = np.zeros((HISTORY, NEAREST, PED_FEATURES), dtype=np.float32)
         x0, y0, th0 = self._pose
         offset = HISTORY - len(self._frames)
+        s0, c0 = sincos(th0)
         for k, (pose, tracks) in enumerate(self._frames):
-            dth = pose[2] - th0
-            c0, s0 = np.cos(th0), np.sin(th0)
+            s, c = sincos(pose[2] - th0)
             dx, dy = pose[0] - x0, pose[1] - y0
-            shift = np.array([c0 * dx + s0 * dy, -s0 * dx + c0 * dy])
-            rot = np.array([[np.cos(dth), -np.sin(dth)], [np.sin(dth), np.cos(dth)]])
-            ok = np.isfinite(tracks[:, 0])
-            block = peds[offset + k]
-            block[ok, :2] = tracks[ok, :2] @ rot.T + shift
-            block[ok, 2:4] = tracks[ok, 2:] @ rot.T
-            block[ok, 4] = 1.0
+            shift_x, shift_y = c0 * dx + s0 * dy, -s0 * dx + c0 * dy
+            t = tracks[np.isfinite(tracks[:, 0])]
+            block = peds[offset + k, : len(t)]  # valid tracks come first (`_nearest`)
+            # The rotation by dth written out (a BLAS product may sum in another order).
+            block[:, 0] = (t[:, 0] * c - t[:, 1] * s) + shift_x
+            block[:, 1] = (t[:, 0] * s + t[:, 1] * c) + shift_y
+            block[:, 2] = t[:, 2] * c - t[:, 3] * s
+            block[:, 3] = t[:, 2] * s + t[:, 3] * c
+            block[:, 4] = 1.0
         goal = np.nan_to_num(np.asarray(obs.get("goal", np.zeros(2)), np.float64)[:2])
         path = np.nan_to_num(np.asarray(obs.get("path", np.zeros((0, 2))), np.float64))
         subgoal, _ = subgoal_and_reference(goal, path, SUBGOAL_DISTANCE, SUBGOAL_DISTANCE)
-        dist = float(np.hypot(*subgoal))
+        dist = float(np.sqrt(subgoal[0] * subgoal[0] + subgoal[1] * subgoal[1]))
         unit = subgoal / dist if dist > 1e-6 else np.array([1.0, 0.0])
         heading = np.array(
             [unit[0], unit[1], min(dist, SUBGOAL_DISTANCE) / SUBGOAL_DISTANCE,

@@ -5,6 +5,10 @@ conditional PixelCNN draws ``num_samples`` code-index sequences autoregressively
 decoder maps them to Bernstein coefficients; these replace PRIEST's Gaussian initial population
 for ``iterations`` projection + CEM iterations, and PRIEST's command law turns the best
 trajectory into (v, ω).
+
+The networks run on `inference`'s float64 numba path, not on torch's CPU kernels: those pick
+vector code per processor and so give other bits on another machine (issue 19); the code draws
+come from numpy's PCG64 stream, seeded per trial, for the same reason.
 """
 
 from __future__ import annotations
@@ -18,7 +22,8 @@ import torch
 
 from crowdnav_bench.planners.priest import PriestPlanner
 
-from .features import FeatureBuilder, network_inputs
+from .features import FeatureBuilder
+from .inference import ExactDecoder, ExactPerception, ExactSampler
 from .weights import load_models
 
 
@@ -44,10 +49,16 @@ class CrowdSurferPlanner:
             raise ValueError(f"crowdsurfer: num_samples must be >= 2, got {num_samples}")
         if not temperature > 0.0:
             raise ValueError(f"crowdsurfer: temperature must be > 0, got {temperature}")
-        # One thread by default: the evaluator runs planners in parallel worker processes.
+        # One thread by default: the evaluator runs planners in parallel worker processes. (The
+        # inference path is single-threaded numba; this bounds whatever still uses torch.)
         if threads is not None:
             torch.set_num_threads(int(threads))
+        # The torch networks stay loaded (training code and tests use them); acting uses their
+        # kernel-independent copies.
         self.vqvae, self.perception, self.prior, self.meta = load_models(weights)
+        self.exact_perception = ExactPerception(self.perception)
+        self.exact_sampler = ExactSampler(self.prior)
+        self.exact_decoder = ExactDecoder(self.vqvae)
         self.num_samples, self.temperature = int(num_samples), float(temperature)
         self.autoregressive = bool(autoregressive)
         self.use_warm_start = bool(warm_start)
@@ -57,38 +68,40 @@ class CrowdSurferPlanner:
         )
         self.control_period = self.priest.control_period
         self.features = FeatureBuilder(self.control_period)
-        self.generator = torch.Generator()
+        self._compile()
         self.debug: dict[str, Any] = {}
         self.reset({})
+
+    def _compile(self) -> None:
+        """One pass on empty inputs: numba compiles (or loads from its cache) the kernels here,
+        at construction, not inside the first `act`, which runs under the step deadline."""
+        f = FeatureBuilder(self.control_period)({})
+        cond = self.exact_perception(f.occupancy, f.pedestrians, f.heading)
+        self.decode(self.exact_sampler(cond, 2, np.random.default_rng(0)))
 
     def reset(self, env_info: Mapping[str, Any] | None = None) -> None:
         env_info = env_info or {}
         self.priest.reset(env_info)
         self.features.reset()
-        self.generator.manual_seed(int(env_info.get("seed", self.seed)))
+        self.rng = np.random.Generator(np.random.PCG64(int(env_info.get("seed", self.seed))))
         self.debug = {}
 
     # The three stages of the learned prior, separate so benchmarks/bench_crowdsurfer.py can
     # time each one.
-    @torch.inference_mode()
-    def condition(self, obs: Mapping[str, Any]) -> torch.Tensor:
-        """Features of this observation -> the perception net's conditioning vector (1, C)."""
+    def condition(self, obs: Mapping[str, Any]) -> np.ndarray:
+        """Features of this observation -> the perception net's conditioning vector (C,)."""
         f = self.features(obs)
-        occ, peds, heading = (torch.from_numpy(a) for a in network_inputs(
-            f.occupancy, f.pedestrians, f.heading))  # fmt: skip
-        return self.perception(occ, peds, heading)
+        return self.exact_perception(f.occupancy, f.pedestrians, f.heading)
 
-    @torch.inference_mode()
-    def sample_indices(self, cond: torch.Tensor) -> torch.Tensor:
+    def sample_indices(self, cond: np.ndarray) -> np.ndarray:
         """``num_samples`` code-index sequences (N, L), drawn autoregressively."""
-        return self.prior.sample(
-            cond, self.num_samples, self.generator, self.temperature, self.autoregressive
+        return self.exact_sampler(
+            cond, self.num_samples, self.rng, self.temperature, self.autoregressive
         )
 
-    @torch.inference_mode()
-    def decode(self, idx: torch.Tensor) -> np.ndarray:
+    def decode(self, idx: np.ndarray) -> np.ndarray:
         """Code indices -> (N, 2, 11) Bernstein coefficients, robot frame."""
-        return self.vqvae.decode_indices(idx).double().numpy()
+        return self.exact_decoder(idx)
 
     def refine(self, obs: Mapping[str, Any], coeffs: np.ndarray) -> np.ndarray:
         """PRIEST from the decoded prior (plus the warm start) -> (v, ω)."""

@@ -4,22 +4,31 @@ A trajectory axis is x(t) = sum_i c_i B_i(t / T), so positions, velocities and a
 the sample times are the matrix products P c, Pdot c and Pddot c. All three matrices are fixed for
 a given degree, horizon and step count, which is what lets the projection share one KKT inverse
 across every sample.
+
+Powers are repeated multiplications and the solves are ``linalg``'s numba loops: numpy's float64
+``power`` and LAPACK pick CPU-specific kernels whose last bits differ between machines (issue 19).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from math import comb
 
 import numpy as np
 
+from . import linalg
+
 
 def bernstein_matrix(degree: int, tau: np.ndarray) -> np.ndarray:
     """Rows B_0..B_degree of the Bernstein basis at normalised times ``tau`` (any real values)."""
-    tau = np.asarray(tau, dtype=np.float64).reshape(-1, 1)
-    i = np.arange(degree + 1)
-    binom = np.array([comb(degree, k) for k in i], dtype=np.float64)
-    return binom * tau**i * (1.0 - tau) ** (degree - i)
+    tau = np.asarray(tau, dtype=np.float64).ravel()
+    up = np.ones((degree + 1, tau.size))  # up[k] = tau**k, down[k] = (1 - tau)**k
+    down = np.ones((degree + 1, tau.size))
+    for k in range(1, degree + 1):
+        up[k] = up[k - 1] * tau
+        down[k] = down[k - 1] * (1.0 - tau)
+    binom = np.array([comb(degree, k) for k in range(degree + 1)], dtype=np.float64)
+    return (binom[:, None] * up * down[::-1]).T
 
 
 def _derivative(degree: int, tau: np.ndarray, order: int) -> np.ndarray:
@@ -43,6 +52,7 @@ class BernsteinBasis:
     P: np.ndarray  # (T, n) positions
     Pdot: np.ndarray  # (T, n) velocities (per second, not per unit tau)
     Pddot: np.ndarray  # (T, n) accelerations
+    _fit_map: np.ndarray | None = field(default=None, repr=False, compare=False)  # (n, T)
 
     @property
     def num_coeffs(self) -> int:
@@ -59,13 +69,17 @@ class BernsteinBasis:
         return (
             _derivative(self.degree, tau, 0),
             _derivative(self.degree, tau, 1) / h,
-            _derivative(self.degree, tau, 2) / h**2,
+            _derivative(self.degree, tau, 2) / (h * h),
         )
 
     def fit(self, points: np.ndarray) -> np.ndarray:
-        """Least-squares coefficients (2, n) of a (T, 2) point sequence sampled at ``times``."""
-        coeffs, *_ = np.linalg.lstsq(self.P, np.asarray(points, dtype=np.float64), rcond=None)
-        return coeffs.T
+        """Least-squares coefficients (2, n) of a (T, 2) point sequence sampled at ``times``
+        (normal equations: P has full column rank and P^T P is well conditioned for n = 11)."""
+        if self._fit_map is None:
+            object.__setattr__(
+                self, "_fit_map", linalg.solve(linalg.matmul(self.P.T, self.P), self.P.T)
+            )
+        return linalg.matmul(self._fit_map, np.asarray(points, dtype=np.float64)).T
 
     def time_shift(self, dt: float) -> np.ndarray:
         """Matrix S (n, n) with c_shifted = S @ c, i.e. x_shifted(t) = x(t + dt) exactly.
@@ -77,7 +91,7 @@ class BernsteinBasis:
         tau = np.linspace(0.0, 1.0, n)
         base = bernstein_matrix(self.degree, tau)
         shifted = bernstein_matrix(self.degree, tau + dt / self.horizon)
-        return np.linalg.solve(base, shifted)
+        return linalg.solve(base, shifted)
 
 
 def make_basis(degree: int = 10, horizon: float = 5.0, num_steps: int = 50) -> BernsteinBasis:
@@ -90,5 +104,5 @@ def make_basis(degree: int = 10, horizon: float = 5.0, num_steps: int = 50) -> B
         times=times,
         P=_derivative(degree, tau, 0),
         Pdot=_derivative(degree, tau, 1) / horizon,
-        Pddot=_derivative(degree, tau, 2) / horizon**2,
+        Pddot=_derivative(degree, tau, 2) / (horizon * horizon),
     )

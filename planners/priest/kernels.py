@@ -26,7 +26,7 @@ EPS = 1e-9  # floor on an offset length before dividing by it
 # outside (the rounded sqrt is >= axis), where sqrt, division and max(.., 0) would give exactly
 # 0: the kernels skip them. The test only saves work; every other point goes through the full
 # formula, so the result is unchanged to the bit.
-_OUTSIDE = (1.0 + 1e-9) ** 2
+_OUTSIDE = (1.0 + 1e-9) * (1.0 + 1e-9)  # not **: CPython's ** calls libm pow
 
 
 @numba.njit(cache=True)
@@ -238,8 +238,10 @@ def polar_step(
     (2) E = the closed-form (α, d) targets of traj + u (of traj alone without ``shift``): the
     obstacle push of the positions and the velocity/acceleration rows scaled down to their
     bounds. Residual norms |traj - E| per sample go to ``res`` (N,); with ``update``,
-    (3) u += traj - E and W = E - u, the right-hand side of the next QP solve. The squared
-    residuals are summed over four interleaved partial sums: a fixed order, deterministic."""
+    (3) u += traj - E; then W = E - u, the right-hand side of the next QP solve. The squared
+    residuals are summed over four interleaved partial sums: a fixed order, deterministic.
+    ``W`` is (3T, 2N), transposed: the QP solve's product is fastest with long rows there
+    (without ``update`` it gets E - u too: the first solve's right-hand side, u being 0)."""
     N = traj.shape[0] // 2
     L = traj.shape[1]
     T = L // 3
@@ -288,10 +290,11 @@ def polar_step(
                 r0 = traj[row, i] - E[row, i]
                 p0 += r0 * r0
             total += (p0 + p1) + (p2 + p3)
-            if update:
+            if update:  # its own loop: contiguous, it vectorises
                 for j in range(L):
                     u[row, j] += traj[row, j] - E[row, j]
-                    W[row, j] = E[row, j] - u[row, j]
+            for j in range(L):
+                W[j, row] = E[row, j] - u[row, j]
         res[n] = math.sqrt(total)
 
 

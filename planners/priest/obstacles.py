@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
+from crowdnav_bench import fpmath
+
 from . import kernels
 
 SCAN_FOV = 1.5 * np.pi
@@ -45,7 +47,8 @@ def downsample_scan(
     _, first = np.unique(sector[candidates], return_index=True)  # first minimum per sector
     idx = candidates[first]
     idx = idx[np.isfinite(r[idx])]
-    return np.stack([r[idx] * np.cos(angles[idx]), r[idx] * np.sin(angles[idx])], axis=1)
+    sin, cos = fpmath.sincos_array(angles[idx])  # not numpy's/libm's CPU-specific sin, cos
+    return np.stack([r[idx] * cos, r[idx] * sin], axis=1)
 
 
 def nearest_pedestrians(

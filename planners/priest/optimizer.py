@@ -5,6 +5,9 @@ them, and refits a Gaussian to the best ("elite") projected samples with smoothi
 population is drawn from it, plus a few elites kept as they are. The initial population comes
 from a pluggable ``InitialDistribution``: a Gaussian around goal-directed guesses by default,
 CrowdSurfer's learned prior later.
+
+Every product, factorisation and exponential on this path is ``linalg``/``fpmath`` code, not
+BLAS, LAPACK or numpy's SIMD ``exp``: their results depend on the CPU (issue 19).
 """
 
 from __future__ import annotations
@@ -14,6 +17,9 @@ from typing import Protocol
 
 import numpy as np
 
+from crowdnav_bench import fpmath
+
+from . import linalg
 from .bernstein import BernsteinBasis, make_basis
 from .config import PriestConfig
 from .costs import CostInputs, CostTerm, default_cost_terms, evaluate
@@ -53,9 +59,9 @@ class GoalDirectedGaussian:
         n = basis.num_coeffs
         # Inverse of a second-difference penalty: perturbations that bend rather than zig-zag.
         d2 = np.diff(np.eye(n), 2, axis=0)
-        cov = np.linalg.inv(d2.T @ d2 + 1e-2 * np.eye(n))
+        cov = linalg.inv(linalg.matmul(d2.T, d2) + 1e-2 * np.eye(n))
         cov /= cov.diagonal().max()
-        self._noise_chol = np.linalg.cholesky(cov + _JITTER * np.eye(n))
+        self._noise_chol_t = np.ascontiguousarray(linalg.cholesky(cov + _JITTER * np.eye(n)).T)
 
     def guesses(self, problem: PlanningProblem) -> np.ndarray:
         cfg = self.config
@@ -63,11 +69,12 @@ class GoalDirectedGaussian:
         ramp = np.linspace(0.0, 1.0, n)  # coefficients of a straight constant-speed line
         reach = 0.95 * cfg.v_max * cfg.horizon
         dist = float(np.hypot(*problem.subgoal))
-        bearing = float(np.arctan2(problem.subgoal[1], problem.subgoal[0])) if dist > 1e-6 else 0.0
+        bearing = fpmath.atan2(problem.subgoal[1], problem.subgoal[0]) if dist > 1e-6 else 0.0
         length = min(max(dist, 0.5), reach)
         half = 0.5 * cfg.guess_angle_span
         angles = bearing + np.linspace(-half, half, cfg.num_guess_angles)
-        ends = [length * np.stack([np.cos(angles), np.sin(angles)], axis=1)]
+        sin, cos = fpmath.sincos_array(angles)
+        ends = [length * np.stack([cos, sin], axis=1)]
         ends.append(0.6 * ends[0])
         if dist < 0.5:  # at the goal: also offer staying put
             ends.append(problem.subgoal[None])
@@ -89,8 +96,9 @@ class GoalDirectedGaussian:
     def sample(self, problem: PlanningProblem, num: int, rng: np.random.Generator) -> np.ndarray:
         guesses = self.guesses(problem)
         base = guesses[np.arange(num) % len(guesses)]
-        noise = rng.standard_normal(base.shape) @ self._noise_chol.T
-        return base + self.config.sampling_std * noise
+        n = base.shape[-1]
+        noise = linalg.matmul(rng.standard_normal(base.shape).reshape(-1, n), self._noise_chol_t)
+        return base + self.config.sampling_std * noise.reshape(base.shape)
 
 
 @dataclass
@@ -173,7 +181,9 @@ class PriestOptimizer:
             acc=bp.acc[i].T,
             cost=cost_best,
             violation=float(bp.violation[i]),
-            samples=np.einsum("nak,tk->nta", first, P),
+            samples=linalg.matmul(first.reshape(-1, P.shape[1]), P.T)
+            .reshape(first.shape[0], 2, -1)
+            .transpose(0, 2, 1),
             projected=proj.pos.transpose(0, 2, 1),
             costs=cost,
             residual_history=proj.residual_history,
@@ -187,12 +197,12 @@ class PriestOptimizer:
         elite = np.argsort(cost, kind="stable")[:k]
         c = cost[elite]
         scale = cfg.temperature * (c.mean() - c[0]) + 1e-9
-        w = np.exp(-(c - c[0]) / scale)
+        w = fpmath.exp_array(-(c - c[0]) / scale)
         w /= w.sum()
         flat = coeffs[elite].reshape(k, -1)
-        m_new = w @ flat
+        m_new = linalg.matmul(w[None], flat)[0]
         dev = flat - m_new
-        cov_new = (dev * w[:, None]).T @ dev
+        cov_new = linalg.matmul(np.ascontiguousarray((dev * w[:, None]).T), dev)
         if mean is None:
             mean, cov = m_new, cov_new
         else:
@@ -200,8 +210,8 @@ class PriestOptimizer:
             mean = (1.0 - s) * mean + s * m_new
             cov = (1.0 - s) * cov + s * cov_new
         dim = flat.shape[1]
-        chol = np.linalg.cholesky(cov + (_MIN_STD**2) * np.eye(dim))
+        chol_t = linalg.cholesky(cov + (_MIN_STD * _MIN_STD) * np.eye(dim)).T
         keep = min(cfg.keep_elites, k)
-        fresh = mean + rng.standard_normal((num - keep, dim)) @ chol.T
+        fresh = mean + linalg.matmul(rng.standard_normal((num - keep, dim)), chol_t)
         samples = np.concatenate([flat[:keep], fresh]).reshape(num, *coeffs.shape[1:])
         return samples, mean, cov

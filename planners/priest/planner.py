@@ -7,6 +7,9 @@ from typing import Any
 
 import numpy as np
 
+from crowdnav_bench import fpmath
+
+from . import linalg
 from .config import PriestConfig
 from .obstacles import ObstacleField, downsample_scan, nearest_pedestrians
 from .optimizer import InitialDistribution, PlanningProblem, PlanResult, PriestOptimizer
@@ -58,7 +61,25 @@ class PriestPlanner:
         self._shift = self.basis.time_shift(self.control_period)
         self._cmd_rows = self.basis.rows_at([self.config.lookahead_time, self.control_period])
         self.debug: dict[str, Any] = {}
+        self._compile()
         self.reset({})
+
+    def _compile(self) -> None:
+        """One throw-away plan on a made-up scene (a wall ahead, two people, a second step for
+        the warm start), so numba compiles every kernel here and not in the first `act`, whose
+        10 s step deadline a fresh machine's compilation could exceed. `reset` forgets it."""
+        scan = np.full(1080, 30.0)
+        scan[500:580] = 2.0
+        peds = np.zeros((32, 4))
+        peds[:2] = [[3.0, 1.0, -1.0, 0.0], [2.0, -1.5, 0.0, 1.0]]
+        mask = np.zeros(32)
+        mask[:2] = 1.0
+        obs = {"scan": scan, "pedestrians": peds, "pedestrians_mask": mask,
+               "goal": np.array([6.0, 0.5]), "path": np.array([[1.0, 0.1], [2.0, 0.2]]),
+               "velocity": np.array([0.3, 0.1])}  # fmt: skip
+        self.reset({})
+        self.act(obs)
+        self.act(obs)
 
     def reset(self, env_info: Mapping[str, Any] | None = None) -> None:
         """New trial: reseed (``env_info['seed']`` if given) and forget the previous plan."""
@@ -99,10 +120,12 @@ class PriestPlanner:
         v, w = self._last_cmd
         dt = self.control_period
         th = w * dt
-        move = v * dt * np.array([np.cos(0.5 * th), np.sin(0.5 * th)])
-        rot = np.array([[np.cos(th), np.sin(th)], [-np.sin(th), np.cos(th)]])
-        shifted = self._previous @ self._shift.T
-        return rot @ (shifted - move[:, None])
+        sh, ch = fpmath.sincos(0.5 * th)
+        move = v * dt * np.array([ch, sh])
+        s, c = fpmath.sincos(th)
+        rot = np.array([[c, s], [-s, c]])
+        shifted = linalg.matmul(self._previous, self._shift.T)
+        return linalg.matmul(rot, shifted - move[:, None])
 
     def act(self, obs: Mapping[str, Any], initial_coeffs: np.ndarray | None = None) -> np.ndarray:
         problem = self.problem(obs)
@@ -127,10 +150,10 @@ class PriestPlanner:
         by the heading error -> v; then the robot's rate and range limits."""
         cfg = self.config
         P, V, _ = self._cmd_rows
-        target = result.coeffs @ P[0]
-        speed = float(np.hypot(*(result.coeffs @ V[1])))
-        heading = float(np.arctan2(target[1], target[0])) if np.hypot(*target) > 1e-3 else 0.0
-        v = speed * max(np.cos(heading), 0.0)
+        target = linalg.matmul(result.coeffs, P[0])
+        speed = float(np.hypot(*linalg.matmul(result.coeffs, V[1])))
+        heading = fpmath.atan2(target[1], target[0]) if np.hypot(*target) > 1e-3 else 0.0
+        v = speed * max(fpmath.sincos(heading)[1], 0.0)
         w = cfg.heading_gain * heading
         dt = self.control_period
         v0 = float(np.clip(np.nan_to_num(v0), 0.0, cfg.v_max))

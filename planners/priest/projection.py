@@ -7,8 +7,9 @@ position/velocity/acceleration and the sample's own end point) and
     acc = d_a (cos α_a, sin α_a),          d_a <= a_max.
 Alternating minimisation: (1) with (α, d) fixed the problem is an equality-constrained QP whose
 KKT matrix is the same for every sample and every iteration, so its inverse is computed once and
-the solve is a matmul over the batch; (2) with c fixed, α and d have closed forms (angle of the
-offset, clipped length); (3) the multipliers accumulate the residuals. The multipliers live in
+the solve is a matmul over the batch (``linalg``'s fixed-order loops, not BLAS: issue 19); (2)
+with c fixed, α and d have closed forms (angle of the offset, clipped length); (3) the
+multipliers accumulate the residuals. The multipliers live in
 trajectory space (one per constrained row of D c, the scaled-ADMM form), and step (2) projects
 the trajectory shifted by them; with coefficient-space multipliers only (11 per axis) the
 iteration stalled at large residuals in our scenes (docs/priest.md). With a = b the x and y
@@ -21,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import linalg
 from .bernstein import BernsteinBasis
 from .config import PriestConfig
 from .kernels import polar_step
@@ -49,22 +51,27 @@ class Projector:
         cfg = config
         # Equality rows: position, velocity, acceleration at t = 0 and position at t = T.
         A = np.stack([P[0], Pd[0], Pdd[0], P[-1]])
+
+        def gram(M: np.ndarray) -> np.ndarray:
+            return linalg.matmul(M.T, M)
+
         Q = (
             cfg.sample_weight * np.eye(n)
-            + cfg.projection_smoothness * Pdd.T @ Pdd
-            + cfg.rho_obstacle * P.T @ P
-            + cfg.rho_velocity * Pd.T @ Pd
-            + cfg.rho_acceleration * Pdd.T @ Pdd
+            + cfg.projection_smoothness * gram(Pdd)
+            + cfg.rho_obstacle * gram(P)
+            + cfg.rho_velocity * gram(Pd)
+            + cfg.rho_acceleration * gram(Pdd)
         )
         kkt = np.block([[Q, A.T], [A, np.zeros((4, 4))]])
-        kkt_inv = np.linalg.inv(kkt)
+        kkt_inv = linalg.inv(kkt)
         m1, m2 = kkt_inv[:n, :n], kkt_inv[:n, n:]
         D = np.vstack([P, Pd, Pdd])  # (3T, n): coefficients -> stacked pos/vel/acc
         rho = np.repeat([cfg.rho_obstacle, cfg.rho_velocity, cfg.rho_acceleration], T)
         # QP solution: c = c_const + (E - u) @ G^T, where E stacks the polar targets and u the
         # scaled multipliers; c_const carries the sample and boundary-value terms.
         self._DT = np.ascontiguousarray(D.T)  # (n, 3T)
-        self._GT = np.ascontiguousarray((m1 @ (rho[:, None] * D).T).T)  # (3T, n)
+        self._G = linalg.matmul(m1, np.ascontiguousarray((rho[:, None] * D).T))  # (n, 3T)
+        self._GT = np.ascontiguousarray(self._G.T)  # (3T, n)
         self._sample_map = np.ascontiguousarray((cfg.sample_weight * m1).T)
         self._bc_map = np.ascontiguousarray(m2.T)  # (4, n)
         self.A = A
@@ -99,27 +106,31 @@ class Projector:
         slack = exact + cfg.pair_slack
         cbar = np.ascontiguousarray(coeffs.reshape(2 * N, n))
         b = self.boundary_values(coeffs, np.asarray(initial_state, dtype=np.float64))
-        c_const = cbar @ self._sample_map + b.reshape(2 * N, 4) @ self._bc_map
-        traj = cbar @ self._DT
+        c_const = linalg.matmul(cbar, self._sample_map)
+        linalg.matmul_add_into(b.reshape(2 * N, 4), self._bc_map, c_const)
+        traj = linalg.matmul(cbar, self._DT)
         u = np.zeros_like(traj)
         E = np.empty_like(traj)
-        W = np.empty_like(traj)  # E - u, the right-hand side of the QP
+        W = np.empty((traj.shape[1], 2 * N))  # (E - u).T, the right-hand side of the QP
+        c_const_t = np.ascontiguousarray(c_const.T)
+        c_t = np.empty((n, 2 * N))
         c = cbar.copy()
         hit = obstacles.new_pairs(N)
         res = np.empty(N)
         history = np.empty((iterations, N))
         lim = (cfg.v_max, cfg.a_max)
-        polar_step(traj, u, E, W, res, False, False, hit, True, exact, *lim, *args)
-        rhs = E  # u = 0 before the first iteration
+        polar_step(traj, u, E, W, res, False, False, hit, True, exact, *lim, *args)  # W = E
         for k in range(iterations):
-            np.matmul(rhs, self._GT, out=c)  # (1) QP solve with the shared KKT inverse
-            c += c_const
-            np.matmul(c, self._DT, out=traj)
+            # (1) QP solve with the shared KKT inverse, c = c_const + W @ G^T, computed
+            # transposed (G @ W^T: long rows, 3x faster in linalg's loops; the same sums)
+            c_t[:] = c_const_t
+            linalg.matmul_add_into(self._G, W, c_t)
+            c[:] = c_t.T
+            linalg.matmul_into(c, self._DT, traj)
             # (2) closed-form α, d of traj + u, (3) u += traj - E and W = E - u. Pedestrian
             # pairs are searched with some slack and reused for a few iterations.
             search = k % cfg.pair_refresh == 0
             polar_step(traj, u, E, W, history[k], True, True, hit, search, slack, *lim, *args)
-            rhs = W
         # The true constraint residual of the final c, with a fresh pair search.
         polar_step(traj, u, E, W, res, False, False, hit, True, exact, *lim, *args)
         T = self.basis.num_steps

@@ -20,6 +20,7 @@ from crowdnav_bench.planners.crowdsurfer.data.dataset import load_shards, mirror
 from crowdnav_bench.planners.crowdsurfer.features import (
     MAP_SIZE,
     FeatureBuilder,
+    network_inputs,
     occupancy_map,
 )
 from crowdnav_bench.planners.crowdsurfer.models import (
@@ -264,8 +265,13 @@ def test_preprocessing_identical_in_collection_and_planner(tiny_data, tmp_path):
     write_weights(tmp_path / "w.pt")
     planner = CrowdSurferPlanner(weights=tmp_path / "w.pt")
     planner.reset({})
-    seen = []
-    planner.perception.register_forward_pre_hook(lambda _, args: seen.append(args))
+    seen, exact = [], planner.exact_perception  # what acting feeds the networks
+
+    def record(*inputs):
+        seen.append(network_inputs(*inputs))
+        return exact(*inputs)
+
+    planner.exact_perception = record
     cfg = replace(TINY, out=str(out))
     env, expert = collect.make_env(cfg, 0), collect.make_expert(cfg)
     obs, _ = env.reset(seed=collect.env_seed(cfg, 0))
@@ -277,7 +283,7 @@ def test_preprocessing_identical_in_collection_and_planner(tiny_data, tmp_path):
     for k, planner_inputs in enumerate(seen):
         training_inputs = tensors(data, np.array([k]))[:3]
         for a, b in zip(planner_inputs, training_inputs, strict=True):
-            assert torch.equal(a, b), k
+            assert torch.equal(torch.from_numpy(a), b), k
 
 
 def test_tiny_training_run_end_to_end(tiny_data, tmp_path):

@@ -202,6 +202,15 @@ def np_clearance(f: ObstacleField, px, py, cap):
     return out
 
 
+def ordered_matmul(a, b, start=None):
+    """a @ b summed over k in index order (start + a[:, 0] b[0] + a[:, 1] b[1] + ...), as the
+    projection's numba loops do, in plain numpy: BLAS sums in a CPU-dependent order."""
+    out = np.zeros((a.shape[0], b.shape[1])) if start is None else start.copy()
+    for k in range(a.shape[1]):
+        out = out + a[:, k, None] * b[k]
+    return out
+
+
 def np_project(proj: Projector, coeffs, initial, f: ObstacleField, iterations: int):
     """The projection loop as written with numpy, on the Projector's precomputed matrices."""
     cfg, T = proj.config, BASIS.num_steps
@@ -223,13 +232,15 @@ def np_project(proj: Projector, coeffs, initial, f: ObstacleField, iterations: i
 
     cbar = coeffs.reshape(2 * N, n)
     b = proj.boundary_values(coeffs, initial)
-    c_const = cbar @ proj._sample_map + b.reshape(2 * N, 4) @ proj._bc_map
-    traj = cbar @ proj._DT
+    c_const = ordered_matmul(
+        b.reshape(2 * N, 4), proj._bc_map, ordered_matmul(cbar, proj._sample_map)
+    )
+    traj = ordered_matmul(cbar, proj._DT)
     E, u = targets(traj), np.zeros_like(traj)
     history = []
     for k in range(iterations):
-        c = c_const + (E - u) @ proj._GT
-        traj = c @ proj._DT
+        c = ordered_matmul(E - u, proj._GT, c_const)
+        traj = ordered_matmul(c, proj._DT)
         shifted = traj + u
         if k % cfg.pair_refresh == 0:
             t = shifted.reshape(N, 2, 3, T)

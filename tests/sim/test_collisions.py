@@ -13,14 +13,15 @@ def drive(sim: Simulator, cmd, steps: int):
     return any(e.pedestrian_collision for e in events), any(e.static_collision for e in events)
 
 
-def test_head_on_pedestrian_is_a_pedestrian_collision():
-    # One pedestrian walks from (8, 5) toward a waypoint behind the robot, which drives at it.
+def test_head_on_pedestrian_is_the_robots_collision():
+    # One pedestrian who ignores the robot walks from (8, 5) toward a waypoint behind it, and
+    # the robot drives at them.
     world = room(
         waypoints=(Waypoint("west", 0.8, 5.0, 0.3),),
         groups=(PedestrianGroup((8.0, 5.0), (0.0, 0.0), 1, ("west",)),),
         start=Pose(2.0, 5.0, 0.0),
     )
-    cfg = SimConfig(crowd=CrowdConfig(react_to_robot=False))
+    cfg = SimConfig(crowd=CrowdConfig(robot_reaction="invisible"))
     sim = Simulator(world, cfg, num_pedestrians=1)
     sim.reset(np.random.default_rng(0))
     ped, static = drive(sim, (1.0, 0.0), 40)

@@ -3,7 +3,7 @@
 import numpy as np
 from helpers import room
 
-from crowdnav_bench.sim.config import CrowdConfig, SimConfig
+from crowdnav_bench.sim.config import REACTIONS, CrowdConfig, SimConfig
 from crowdnav_bench.sim.simulator import Simulator
 from crowdnav_bench.world.schema import BoxObstacle, PedestrianGroup, Pose, Wall, Waypoint
 
@@ -83,19 +83,24 @@ def test_stuck_pedestrian_reroutes():
     assert np.linalg.norm(trace[:, 0] - [2.0, 2.0], axis=1).min() < 0.6  # it went to "open"
 
 
-def test_pedestrians_give_the_robot_room_when_reacting():
+def test_each_reaction_level_gives_a_parked_robot_its_room():
+    """One pedestrian walks a line 0.3 m from a parked robot's centre (their discs overlap on
+    it): invisible walks into it, PEDSIM's agent force mostly steers round, attentive and wall
+    never touch it."""
     world = room(
         waypoints=(Waypoint("w", 0.8, 5.0, 0.3),),
         groups=(PedestrianGroup((9.0, 5.0), (0.0, 0.0), 1, ("w",)),),
         start=Pose(5.0, 5.3, 0.0),
     )
     gaps = {}
-    for react in (True, False):
-        sim = Simulator(world, SimConfig(crowd=CrowdConfig(react_to_robot=react)), 1)
+    for level in REACTIONS:
+        sim = Simulator(world, SimConfig(crowd=CrowdConfig(robot_reaction=level)), 1)
         sim.reset(np.random.default_rng(0))
         closest = np.inf
         for _ in range(60):
             sim.step((0.0, 0.0))
             closest = min(closest, sim.min_pedestrian_distance())
-        gaps[react] = closest
-    assert gaps[True] > gaps[False] + 0.1
+        gaps[level] = closest
+    assert gaps["invisible"] < 0.0
+    assert gaps["pedsim"] > gaps["invisible"] + 0.1
+    assert gaps["attentive"] > 0.0 and gaps["wall"] > 0.0
