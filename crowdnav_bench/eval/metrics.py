@@ -1,4 +1,4 @@
-"""Metrics of one trial, of one run (20 trials) and of a group of runs over seeds.
+"""Metrics of one trial and of one run (20 trials); groups of runs are `stats.aggregate`.
 
 Definitions (docs/evaluator.md): two success rates, the robot's own (``success_rate``: goal
 reached with no robot-caused or static collision, within the time limit) and the paper's
@@ -127,31 +127,3 @@ def run_summary(trials: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         "compute_steps": len(steps),
     }
     return {"metrics": metrics, "timing": timing}
-
-
-def confidence_interval(values: Sequence[float], level: float = 0.95) -> tuple[float, float | None]:
-    """Mean and half-width of the Student-t interval (None with fewer than two values)."""
-    arr = np.asarray(values, dtype=float)
-    mean = float(arr.mean())
-    if len(arr) < 2:
-        return mean, None
-    from scipy import stats
-
-    half = stats.t.ppf(0.5 + level / 2, len(arr) - 1) * arr.std(ddof=1) / math.sqrt(len(arr))
-    return mean, float(half)
-
-
-def aggregate(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
-    """Mean and 95% CI over seeds of every run-level figure (metrics and timing)."""
-    out: dict[str, Any] = {"seeds": [r["spec"]["seed"] for r in runs]}
-    for part in ("metrics", "timing"):
-        fields = {}
-        for key in runs[0][part]:
-            values = [r[part][key] for r in runs if r[part][key] is not None]
-            if not values:
-                fields[key] = {"mean": None, "ci95": None, "n": 0}
-                continue
-            mean, half = confidence_interval(values)
-            fields[key] = {"mean": mean, "ci95": half, "n": len(values)}
-        out[part] = fields
-    return out
