@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml setup.py constraints.txt
 
 eval: $(STAMP)
 	rm -rf $(EVAL_OUT)
-	$(BIN)/crowdnav-eval --planner pure_pursuit,dwa,social_force,priest,crowdsurfer --peds 55 --world lobby \
+	$(BIN)/crowdnav-eval --planner blind,pure_pursuit,dwa,social_force,priest,crowdsurfer --peds 55 --world lobby \
 		--seeds 1 --workers 2 --out $(EVAL_OUT)
 
 demo: $(STAMP)
