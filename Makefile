@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml setup.py constraints.txt
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -c constraints.txt torch==2.13.0
-	$(BIN)/pip install --quiet -c constraints.txt ".[test,ray,viz]"
+	$(BIN)/pip install --quiet -c constraints.txt ".[test,ray]"
 	touch $(STAMP)
 
 eval: $(STAMP)

@@ -20,6 +20,13 @@ keyword settings and returning a planner. Planner modules register themselves on
     [project.entry-points."crowdnav_bench.planners"]
     my_planner = "my_package.module:make_planner"
 
+A planner that needs packages beyond the core ones names their top-level modules with
+``requires=`` (``@register_planner("drl_vo", requires=("torch", "stable_baselines3"))``). They
+are looked for, not imported: `unavailable` says why a planner cannot run (``needs
+stable-baselines3: pip install stable-baselines3``) and `make_planner` refuses it with
+`PlannerUnavailableError` before calling its factory; an ImportError the factory raises anyway
+is turned into the same one-line refusal.
+
 This module imports no planner code at import time, so ``import crowdnav_bench`` stays light.
 """
 
@@ -33,6 +40,8 @@ from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
+
+from crowdnav_bench.deps import describe_import_error, missing, needs
 
 ENTRY_POINT_GROUP = "crowdnav_bench.planners"
 PLANNER_PACKAGES = ("crowdnav_bench.planners", "crowdnav_bench.baselines")
@@ -63,11 +72,16 @@ class PlannerRegistryError(ValueError):
     """A planner name is taken by a different factory, or a name is unknown."""
 
 
+class PlannerUnavailableError(PlannerRegistryError):
+    """A registered planner cannot run here: a package it needs is missing (one-line message)."""
+
+
 @dataclass(frozen=True)
 class PlannerEntry:
     name: str
     factory: PlannerFactory
     origin: str  # "module:qualname" of the factory, shown in listings and errors
+    requires: tuple[str, ...] = ()  # top-level modules the factory imports (torch, ...)
 
 
 _REGISTRY: dict[str, PlannerEntry] = {}
@@ -80,8 +94,13 @@ def _origin(factory: Callable) -> str:
     return f"{module}:{getattr(factory, '__qualname__', repr(factory))}"
 
 
-def register_planner(name: str, factory: PlannerFactory | None = None):
+def register_planner(
+    name: str, factory: PlannerFactory | None = None, *, requires: tuple[str, ...] = ()
+):
     """Register ``factory`` under ``name``; usable as a decorator (``@register_planner(name)``).
+
+    ``requires`` names the top-level modules beyond the core dependencies that the factory
+    imports (``("torch",)``); a planner whose module is missing is listed as unavailable.
 
     Registering a second, different factory under a taken name raises `PlannerRegistryError`.
     Registering the same factory again (a module imported once by discovery and once by an
@@ -100,7 +119,7 @@ def register_planner(name: str, factory: PlannerFactory | None = None):
             raise PlannerRegistryError(
                 f"planner name {name!r} is already registered by {known.origin}; refusing {origin}"
             )
-        _REGISTRY[name] = PlannerEntry(name, f, origin)
+        _REGISTRY[name] = PlannerEntry(name, f, origin, tuple(requires))
         return f
 
     return add if factory is None else add(factory)
@@ -144,6 +163,8 @@ def discover(force: bool = False) -> dict[str, str]:
 
 
 def _describe(exc: BaseException) -> str:
+    if isinstance(exc, ImportError):
+        return describe_import_error(exc)
     return f"{type(exc).__name__}: {exc}".splitlines()[0]
 
 
@@ -163,12 +184,33 @@ def planner_entry(name: str) -> PlannerEntry:
     return _REGISTRY[name]
 
 
+def unavailable(name: str) -> str | None:
+    """Why the registered planner ``name`` cannot run here (``needs torch: pip install torch``),
+    or None; judged by its ``requires`` without importing anything."""
+    module = missing(planner_entry(name).requires)
+    return None if module is None else needs(module)
+
+
+def check_available(name: str) -> None:
+    """`PlannerUnavailableError` (or `PlannerRegistryError` for an unknown name) unless the
+    planner can be made here."""
+    why = unavailable(name)
+    if why is not None:
+        raise PlannerUnavailableError(f"planner {name!r} is unavailable: {why}")
+
+
 def make_planner(name: str, **settings: Any) -> Planner:
     """A fresh planner by registered name, with keyword settings passed to its factory."""
-    planner = planner_entry(name).factory(**settings)
-    missing = [a for a in ("name", "control_period", "reset", "act") if not hasattr(planner, a)]
-    if missing:
-        raise PlannerRegistryError(f"planner {name!r} lacks {', '.join(missing)}")
+    check_available(name)
+    try:
+        planner = planner_entry(name).factory(**settings)
+    except ImportError as exc:  # a dependency missing or broken although not declared
+        raise PlannerUnavailableError(
+            f"planner {name!r} is unavailable: {describe_import_error(exc)}"
+        ) from exc
+    lacking = [a for a in ("name", "control_period", "reset", "act") if not hasattr(planner, a)]
+    if lacking:
+        raise PlannerRegistryError(f"planner {name!r} lacks {', '.join(lacking)}")
     if not hasattr(planner, "debug"):
         planner.debug = {}
     return planner

@@ -8,7 +8,6 @@ interrupted (``--resume`` finishes the sweep).
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import os
 import sys
@@ -90,7 +89,8 @@ def build_parser() -> argparse.ArgumentParser:
     add("--record", metavar="FILE.rrd",
         help="rerun recording, one file per run (several runs: FILE.<run id>.rrd)")  # fmt: skip
     add("--no-progress", dest="progress", action="store_false", help="no progress bars")
-    add("--list-planners", action="store_true", help="print the registered planners and exit")
+    add("--list-planners", action="store_true",
+        help="print the registered planners (and why any cannot run here) and exit")  # fmt: skip
     return p
 
 
@@ -233,6 +233,16 @@ def _check_planner(name: str, settings: dict[str, Any]) -> None:
         ) from exc
 
 
+def _check_available(names: list[str]) -> None:
+    from crowdnav_bench.planning import PlannerRegistryError, check_available
+
+    for name in names:
+        try:
+            check_available(name)
+        except PlannerRegistryError as exc:
+            raise UsageError(str(exc)) from exc
+
+
 def sweep_name(options: dict[str, Any]) -> str:
     worlds = (
         "all" if len(options["world"]) == 6 else "+".join(Path(w).stem for w in options["world"])
@@ -266,6 +276,7 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path, dict | None
                     f"--{key.replace('_', '-')} {value!r} differs from the sweep in {args.out} "
                     f"({options.get(key)!r}); drop it to resume"
                 )
+        _check_available(options["planner"])  # a resumed sweep's planners are not made here
         return options, Path(args.out), stored
     options = validate({**DEFAULTS, **given}, args.workers)
     return options, Path(args.out or Path("results") / sweep_name(options)), None
@@ -285,15 +296,20 @@ def main(argv: list[str] | None = None) -> int:
 def _main(argv: list[str] | None) -> int:
     args = build_parser().parse_args(argv)
     if args.list_planners:
-        from crowdnav_bench.planning import available_planners, discover
+        from crowdnav_bench.planning import available_planners, discover, unavailable
 
-        print("\n".join(available_planners()))
+        for name in available_planners():  # one a line, the name first
+            why = unavailable(name)
+            print(name if why is None else f"{name}  (unavailable: {why})")
         for where, why in sorted(discover().items()):
             print(f"(not loaded: {where}: {why})", file=sys.stderr)
         return 0
     if args.record:
-        if importlib.util.find_spec("rerun") is None:
-            raise UsageError("--record needs rerun-sdk: pip install 'crowdnav-bench[viz]'")
+        from crowdnav_bench.deps import missing, needs
+
+        absent = missing(("rerun",))
+        if absent is not None:
+            raise UsageError(f"--record {needs(absent)}")
         from crowdnav_bench.recorder.paths import check_record_path
 
         try:

@@ -91,9 +91,14 @@ def free_port(avoid: int) -> int:
 def viewer_command() -> list[str]:
     """The ``rerun`` executable rerun-sdk ships (its ``rerun_cli`` package), not whatever
     ``rerun`` is first on PATH."""
-    spec = importlib.util.find_spec("rerun_cli")
+    from crowdnav_bench.deps import needs
+
+    try:
+        spec = importlib.util.find_spec("rerun_cli")
+    except (ImportError, ValueError):
+        spec = None
     if spec is None or spec.origin is None:
-        raise UsageError("the rerun viewer is not installed: pip install 'crowdnav-bench[viz]'")
+        raise UsageError(f"the rerun viewer is not installed ({needs('rerun_cli')})")
     binary = Path(spec.origin).with_name("rerun")
     return [str(binary)] if binary.is_file() else [sys.executable, "-m", "rerun_cli"]
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 from crowdnav_bench.planning import register_planner
 
 
-@register_planner("crowdsurfer")
+@register_planner("crowdsurfer", requires=("torch",))
 def make_planner(**settings):
     """The ``crowdsurfer`` planner; settings in docs/crowdsurfer.md (``weights``,
     ``num_samples``, ``iterations``, ``temperature``, ``autoregressive``, ``warm_start``,

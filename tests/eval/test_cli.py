@@ -5,9 +5,12 @@ import json
 import sys
 
 import pytest
-from cli_helpers import FAST, fails_with
+from cli_helpers import FAST, fails_with, run_without
 
 from crowdnav_bench.eval.cli import main
+from crowdnav_bench.planning import register_planner, unregister_planner
+
+CLI = "crowdnav_bench.eval.cli"
 
 
 def test_unknown_planner(capsys, crowd_world, tmp_path):
@@ -124,3 +127,109 @@ def test_record_writes_one_valid_recording_per_run(crowd_world, tmp_path):
     for f in files:
         paths = {chunk.entity_path for chunk in RrdReader(f).stream()}
         assert any("pedestrians" in p for p in paths), paths
+
+
+def one_line_refusal(done, *words):
+    """A subprocess's one-line refusal: exit 2, one stderr line holding every word."""
+    assert done.returncode == 2, (done.returncode, done.stderr)
+    assert "Traceback" not in done.stderr, done.stderr
+    err = done.stderr.strip()
+    assert len(err.splitlines()) == 1, err
+    for word in words:
+        assert word in err, err
+    return err
+
+
+@pytest.mark.parametrize(
+    ("planner", "missing", "package"),
+    [
+        ("drl_vo", "stable_baselines3", "stable-baselines3"),
+        ("drl_vo", "torch", "torch"),
+        ("crowdsurfer", "torch", "torch"),
+    ],
+)
+def test_a_planner_whose_package_is_missing_is_refused_in_one_line(
+    tmp_path, planner, missing, package
+):
+    out = tmp_path / "out"
+    done = run_without(tmp_path, [missing], CLI, "--planner", planner, "--peds", "35",
+                       "--goals", "1", "--out", str(out))  # fmt: skip
+    err = one_line_refusal(done)
+    assert err == (f"crowdnav-eval: error: planner {planner!r} is unavailable: "
+                   f"needs {package}: pip install {package}")  # fmt: skip
+    assert not out.exists()
+
+
+def test_list_planners_says_which_are_unavailable_and_why(tmp_path):
+    done = run_without(tmp_path, ["stable_baselines3"], CLI, "--list-planners")
+    assert done.returncode == 0 and "Traceback" not in done.stderr, done.stderr
+    lines = done.stdout.splitlines()
+    assert "drl_vo  (unavailable: needs stable-baselines3: pip install stable-baselines3)" in lines
+    for name in ("crowdsurfer", "priest", "dwa", "pure_pursuit", "social_force", "blind"):
+        assert name in lines, lines  # available: the bare name
+    done = run_without(tmp_path, ["torch"], CLI, "--list-planners")
+    assert done.returncode == 0 and "Traceback" not in done.stderr, done.stderr
+    lines = done.stdout.splitlines()
+    for name in ("drl_vo", "crowdsurfer"):
+        assert f"{name}  (unavailable: needs torch: pip install torch)" in lines, lines
+    assert "dwa" in lines and "priest" in lines
+
+
+def test_list_planners_with_everything_installed(capsys):
+    assert main(["--list-planners"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert {"blind", "crowdsurfer", "drl_vo", "dwa", "priest", "pure_pursuit",
+            "social_force"} <= set(lines), lines  # fmt: skip
+    assert not [line for line in lines if "unavailable" in line]
+
+
+def test_record_without_rerun_is_refused_in_one_line(tmp_path, crowd_world):
+    out = tmp_path / "out"
+    done = run_without(tmp_path, ["rerun"], CLI, "--planner", "dwa", "--world", crowd_world,
+                       *FAST, "--record", str(tmp_path / "x.rrd"), "--out", str(out))  # fmt: skip
+    err = one_line_refusal(done)
+    assert err == "crowdnav-eval: error: --record needs rerun-sdk: pip install 'rerun-sdk==0.41.*'"
+    assert not out.exists() and not (tmp_path / "x.rrd").exists()
+
+
+def test_play_without_rerun_is_refused_in_one_line(tmp_path):
+    (tmp_path / "ok.rrd").write_bytes(b"RRF2" + bytes(60))
+    done = run_without(tmp_path, ["rerun", "rerun_cli"], "crowdnav_bench.recorder.play",
+                       str(tmp_path / "ok.rrd"))  # fmt: skip
+    one_line_refusal(
+        done, "crowdnav-play: error:", "needs rerun-sdk: pip install 'rerun-sdk==0.41.*'"
+    )
+
+
+def test_an_undeclared_missing_package_is_still_one_line(capsys, crowd_world, tmp_path):
+    @register_planner("test_imports_missing")
+    def make(**settings):
+        import no_such_module_xyz  # noqa: F401
+
+    try:
+        fails_with(capsys, ["--planner", "test_imports_missing", "--world", crowd_world,
+                            "--out", str(tmp_path / "out")],
+                   "planner 'test_imports_missing' is unavailable",
+                   "needs the Python module 'no_such_module_xyz'")  # fmt: skip
+    finally:
+        unregister_planner("test_imports_missing")
+
+
+def test_resume_refuses_a_planner_that_became_unavailable(capsys, crowd_world, tmp_path):
+    from crowdnav_bench.baselines.classical import make_pure_pursuit
+
+    def make(**settings):
+        return make_pure_pursuit(**settings)
+
+    out = str(tmp_path / "out")
+    argv = ["--planner", "test_resumed", "--world", crowd_world, *FAST, "--out", out]
+    register_planner("test_resumed", make)
+    try:
+        assert main(argv) == 0
+        capsys.readouterr()
+        unregister_planner("test_resumed")
+        register_planner("test_resumed", make, requires=("no_such_module_xyz",))
+        fails_with(capsys, ["--resume", "--out", out], "planner 'test_resumed' is unavailable",
+                   "needs the Python module 'no_such_module_xyz'")  # fmt: skip
+    finally:
+        unregister_planner("test_resumed")

@@ -96,7 +96,7 @@ def test_missing_viewer_is_a_clear_error(tmp_path, monkeypatch, capsys):
         lambda name, *a: None if name == "rerun_cli" else real(name, *a),
     )
     assert play.main([str(tmp_path / "ok.rrd")]) == 2
-    assert "pip install 'crowdnav-bench[viz]'" in capsys.readouterr().err
+    assert "needs rerun-sdk: pip install 'rerun-sdk==0.41.*'" in capsys.readouterr().err
 
 
 def test_module_entry_point_exit_status(tmp_path):
