@@ -16,7 +16,7 @@ import argparse
 import numpy as np
 
 from crowdnav_bench.baselines.drl_vo.planner import DrlVoPlanner
-from crowdnav_bench.baselines.drl_vo.train import TrainSettings
+from crowdnav_bench.baselines.drl_vo.settings import TrainSettings
 from crowdnav_bench.baselines.drl_vo.training_env import make_raw_env
 
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import zipfile
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import gymnasium as gym
 import numpy as np
@@ -15,9 +14,7 @@ from crowdnav_bench.artifacts import verify_artifact
 
 from .network import DrlVoPolicy, policy_kwargs
 from .preprocess import observation_space
-
-if TYPE_CHECKING:
-    from .train import TrainSettings
+from .settings import TrainSettings
 
 RESUME_OVERRIDES = (
     "learning_rate", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range", "ent_coef",

@@ -38,6 +38,7 @@ from crowdnav_bench.planning import discover, make_planner
 
 from .actions import ActionScaler
 from .preprocess import DrlVoPreprocessor, PreprocessConfig, compose_image, subgoal
+from .settings import TrainSettings
 from .weights import build_policy, save_policy_weights
 
 HERE = Path(__file__).resolve().parent
@@ -119,7 +120,6 @@ def _round_weights(s: ImitationSettings, r: int) -> Path:
 def record_shard(s: ImitationSettings, r: int, k: int) -> tuple[Path, list[str], float]:
     """One shard of round r, written atomically; the driver is round r - 1's policy."""
     from .planner import DrlVoPlanner
-    from .train import TrainSettings
     from .training_env import make_raw_env
 
     torch.set_num_threads(1)

@@ -33,7 +33,7 @@ import json
 import os
 import signal
 import time
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, fields
 from pathlib import Path
 
 import numpy as np
@@ -46,93 +46,9 @@ from .checkpoint import check_checkpoint, load_checkpoint
 from .curve import append_curve_row, plot_curve, truncate_curve
 from .imitation import behaviour_clone, record_episodes
 from .network import DrlVoPolicy, policy_kwargs
+from .settings import HERE, TrainSettings
 from .training_env import make_raw_env, make_vec_env
 from .weights import load_policy, save_policy_weights
-
-HERE = Path(__file__).resolve().parent
-WARM_STARTS = ("dagger", "weights", "pure_pursuit", "none")
-
-
-# ----------------------------------------------------------------------------- settings
-@dataclass(frozen=True)
-class TrainSettings:
-    # environment
-    world: str = "lobby"
-    num_pedestrians: int = 35
-    control_period: float = 0.05  # DRL-VO's 20 Hz
-    min_goal_distance: float = 4.0
-    max_goal_distance: float = 15.0
-    time_limit: float = 45.0  # s per training episode (the evaluator's limits are longer)
-    goal_tolerance: float = 0.5  # the evaluator's
-    fresh_crowd_every: int = 10  # episodes; the others keep the running crowd (1 = never)
-    num_envs: int = 2  # one worker process per core
-    seed: int = 0
-    # network
-    network: str = "light"  # or "paper" (ResNet-style; about 30x slower per forward pass)
-    # tanh-bounded Gaussian mean (network.DrlVoPolicy): without it PPO drove the speed mean
-    # past full speed, where sampled actions all clip to 1 and braking is never tried again.
-    bounded_mean: bool = True
-    # PPO (DRL-VO's heads). A low learning rate, so the first updates do not undo the warm
-    # start (the runs of 2026-12-14/15 used 1e-4, once 3e-4, without a clear gain), and 4096
-    # samples per update for a steadier gradient (the shipped run of 2026-12-15 used both).
-    learning_rate: float = 5e-5
-    n_steps: int = 2048  # per env; 4096 samples per update
-    batch_size: int = 512
-    n_epochs: int = 5
-    # The public code's 0.99 looks about 5 s ahead at 20 Hz; with it the dense progress terms
-    # of a fast approach outweighed the collision penalty. 0.995 looks about 10 s ahead.
-    gamma: float = 0.995
-    gae_lambda: float = 0.95
-    clip_range: float = 0.2
-    ent_coef: float = 0.0
-    vf_coef: float = 0.5
-    max_grad_norm: float = 0.5
-    target_kl: float | None = 0.03
-    # Exploration std after the warm start: 0.22 of the [-1, 1] range (e^-1.5), narrower than
-    # the earlier run's 0.37 so sampled rollouts stay nearer the evaluated deterministic policy
-    # (a choice, not compared).
-    log_std_init: float = -1.5
-    # Warm start of a fresh run (a resume keeps its own policy): "dagger" loads
-    # `warm_start_weights` (default <out_dir>/checkpoints/drl_vo_dagger.pt, written by
-    # imitation.py), "weights" loads the policy file `warm_start_weights` names (e.g. the
-    # shipped weights, to fine-tune them), "pure_pursuit" clones pure pursuit here with the bc_*
-    # settings, "none" starts PPO from a random policy.
-    warm_start: str = "pure_pursuit"
-    warm_start_weights: str | None = None
-    bc_steps: int = 80_000
-    bc_noise: float = 0.15  # std of the noise added to executed expert commands ([-1, 1] units)
-    bc_epochs: int = 8
-    bc_batch: int = 256
-    bc_lr: float = 1e-3
-    # run control
-    total_timesteps: int = 10_000_000
-    max_hours: float = 2.5  # per run; rerun to continue
-    checkpoint_minutes: float = 8.0
-    # Every `validate_every` env steps (0: never) the deterministic policy drives the
-    # --validate chain's first `validate_episodes` trials; the best is kept as
-    # checkpoints/drl_vo_best_validated.pt, the history in state.json's "validations".
-    validate_every: int = 60_000
-    validate_episodes: int = 50
-    validation_seed: int = 5000  # first reset of the validation chain (--validate too)
-    curve_window: int = 100  # episodes in the rolling success rate
-    # One thread: on a shared 2-core machine a second OpenMP thread mostly spin-waits for a busy
-    # core (measured: an update batch took 4x the CPU time and 7x the wall time with two).
-    torch_threads: int = 1
-    out_dir: str = str(HERE)
-    # When set, every checkpoint also writes the policy as <snapshot_dir>/drl_vo_<steps>.pt, so
-    # candidates for the shipped weights can be compared with --validate after the run.
-    snapshot_dir: str | None = None
-    extra: dict = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        if self.num_envs < 1 or self.n_steps * self.num_envs % self.batch_size:
-            raise ValueError("n_steps * num_envs must be a positive multiple of batch_size")
-        if self.network not in ("light", "paper"):
-            raise ValueError(f"network must be 'light' or 'paper', got {self.network!r}")
-        if self.warm_start not in WARM_STARTS:
-            raise ValueError(f"warm_start must be one of {WARM_STARTS}, got {self.warm_start!r}")
-        if self.warm_start == "weights" and not self.warm_start_weights:
-            raise ValueError("warm_start='weights' needs warm_start_weights (a policy .pt file)")
 
 
 def paths(s: TrainSettings) -> dict[str, Path]:
@@ -352,7 +268,7 @@ def train(s: TrainSettings) -> None:
 
 
 # ----------------------------------------------------------------------------- validation
-def validate(weights: list[str], episodes: int, s: TrainSettings = TrainSettings()) -> dict:
+def validate(weights: list[str], episodes: int, s: TrainSettings | None = None) -> dict:
     """Deterministic success rate of weight files on fixed training-distribution episodes.
 
     The rolling training success is measured with sampled actions over a window that spans
@@ -365,6 +281,7 @@ def validate(weights: list[str], episodes: int, s: TrainSettings = TrainSettings
 
     from .planner import DrlVoPlanner
 
+    s = s or TrainSettings()
     results = {}
     for path in weights:
         env = make_raw_env(s)

@@ -1,10 +1,8 @@
 """DRL-VO's training env: the benchmark env with DRL-VO's reward, observation and action, and a
 running crowd across episodes as in the evaluator (`ContinuingCrowd`). The settings object is
-`train.TrainSettings`."""
+`settings.TrainSettings`."""
 
 from __future__ import annotations
-
-from typing import TYPE_CHECKING
 
 import gymnasium as gym
 import numpy as np
@@ -14,9 +12,7 @@ from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 from .actions import DrlVoAction
 from .preprocess import DrlVoObservation
 from .reward import DrlVoReward
-
-if TYPE_CHECKING:
-    from .train import TrainSettings
+from .settings import TrainSettings
 
 
 class ContinuingCrowd(gym.Wrapper):

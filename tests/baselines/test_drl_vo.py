@@ -38,7 +38,8 @@ from crowdnav_bench.baselines.drl_vo.reward import (  # noqa: E402
     rotation_reward,
     vo_heading,
 )
-from crowdnav_bench.baselines.drl_vo.train import TrainSettings, train, validate  # noqa: E402
+from crowdnav_bench.baselines.drl_vo.settings import TrainSettings  # noqa: E402
+from crowdnav_bench.baselines.drl_vo.train import train, validate  # noqa: E402
 from crowdnav_bench.baselines.drl_vo.weights import (  # noqa: E402
     DrlVoWeightsError,
     build_policy,
@@ -404,3 +405,25 @@ def test_continuing_crowd_keeps_the_crowd_between_episodes():
         goals.append(info["goal_world"])
     assert clock[0] == 0.0 and clock[1] > 0.0 and clock[2] == 0.0 and clock[3] > 0.0
     np.testing.assert_allclose(starts[1], goals[0])  # restarted at the goal it failed to reach
+
+
+def test_training_modules_do_not_import_the_training_script():
+    """checkpoint, imitation and training_env read their settings from settings.py and never
+    import train.py (which imports them), not even lazily or for type checking."""
+    import ast
+    from pathlib import Path
+
+    import crowdnav_bench.baselines.drl_vo as package
+
+    for name in ("checkpoint", "imitation", "training_env", "settings"):
+        tree = ast.parse((Path(package.__file__).parent / f"{name}.py").read_text())
+        imported = {
+            (node.level, node.module) for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+        } | {
+            (0, alias.name)
+            for node in ast.walk(tree)
+            if isinstance(node, ast.Import)
+            for alias in node.names
+        }
+        assert (1, "train") not in imported, f"{name}.py imports .train"
+        assert (0, "crowdnav_bench.baselines.drl_vo.train") not in imported, name

@@ -15,8 +15,8 @@ from crowdnav_bench.baselines.drl_vo.imitation import (  # noqa: E402
     record_shard,
     run,
 )
+from crowdnav_bench.baselines.drl_vo.settings import TrainSettings  # noqa: E402
 from crowdnav_bench.baselines.drl_vo.train import (  # noqa: E402
-    TrainSettings,
     main,
     parse_overrides,
     train,
