@@ -47,10 +47,12 @@ def _planning_parts(world: World, robot_radius: float) -> tuple[GlobalPlanner, F
 
 
 def resolve_world(world: str | os.PathLike | World) -> World:
-    """A `World` from a built-in name, a world-file path or a `World` itself."""
+    """A `World` from a built-in name, a world-file path (a ``.xml`` one is a PEDSIM scenario,
+    imported with the importer's defaults) or a `World` itself."""
     if isinstance(world, World):
         return world
-    if isinstance(world, str) and os.sep not in world and not world.endswith((".yaml", ".yml")):
+    suffixes = (".yaml", ".yml", ".xml")
+    if isinstance(world, str) and os.sep not in world and not world.lower().endswith(suffixes):
         return _builtin_world(world.lower())
     return load_world(world)
 
@@ -102,8 +104,8 @@ class CrowdNavEnv(gym.Env):
     pedestrian-caused ones of the trial so far.
 
     ## Arguments
-    * ``world``: built-in name (lobby, cumberland, freiburg, autolab, square, hospital) or the
-      path of a world file.
+    * ``world``: built-in name (lobby, cumberland, freiburg, autolab, square, hospital), the
+      path of a world file, or the path of a PEDSIM scenario (``.xml``, docs/worlds.md).
     * ``num_pedestrians``: crowd size (35 and 55 in the paper).
     * ``global_plan``: path from the prior-map planner (True) or the straight line (False).
     * ``changed_map``: add the world's unmapped obstacles to the simulation; the global plan

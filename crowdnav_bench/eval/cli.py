@@ -59,7 +59,8 @@ def build_parser() -> argparse.ArgumentParser:
     add(
         "--world",
         action="append",
-        help="built-in world(s), 'all', or world-file paths (default lobby)",
+        help="built-in world(s), 'all', or world-file paths: YAML, or PEDSIM scenario .xml "
+        "(default lobby)",
     )
     add("--no-global-plan", dest="global_plan", action="store_false", default=None,
         help="path is the straight start-goal segment instead of the prior-map plan")  # fmt: skip
@@ -202,7 +203,7 @@ def _check_world(name: str, options: dict[str, Any]) -> None:
     from crowdnav_bench.envs.crowd_nav_env import resolve_world
     from crowdnav_bench.world.loader import BUILTIN_WORLDS
 
-    is_path = os.sep in name or name.endswith((".yaml", ".yml"))
+    is_path = os.sep in name or name.lower().endswith((".yaml", ".yml", ".xml"))
     if not is_path and name.lower() not in BUILTIN_WORLDS:
         raise UsageError(f"unknown world {name!r}; built-in: {', '.join(BUILTIN_WORLDS)}, or all")
     if is_path and not Path(name).is_file():

@@ -1,7 +1,8 @@
 """The crowd's bookkeeping: spawning groups, looping waypoint routes, re-routing when stuck.
 
 Forces live in `social_force`, integration in `physics`; this module decides where each person
-is heading and who they are.
+is heading and who they are. Waits, queues, sinks, sources, standing groups and attractions are
+in `behaviours`, used only by worlds that have them.
 """
 
 from __future__ import annotations
@@ -12,8 +13,10 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from crowdnav_bench.sim import behaviours
 from crowdnav_bench.sim.config import CrowdConfig
 from crowdnav_bench.sim.navfield import NavField, _line_of_sight
+from crowdnav_bench.sim.social_force import EdgeGrid
 from crowdnav_bench.world.geometry import StaticGeometry, signed_distance
 from crowdnav_bench.world.schema import World
 
@@ -51,6 +54,7 @@ class Crowd:
         self._route_flat = np.concatenate([*self.routes, np.zeros(0, np.int64)]).astype(np.int64)
         self._route_len = np.array([len(r) for r in self.routes], dtype=np.int64)
         self._route_start = np.concatenate([[0], np.cumsum(self._route_len)[:-1]]).astype(np.int64)
+        self.behaviours = behaviours.Behaviours.from_world(world)  # None: plain looping routes
         self.state: CrowdState | None = None
 
     # ----------------------------------------------------------------- spawning
@@ -98,6 +102,8 @@ class Crowd:
                 )
         pos = np.asarray(positions, dtype=float).reshape(-1, 2)
         self._reset_state(np.asarray(groups, dtype=np.int64), rng, pos)
+        if self.behaviours is not None:
+            self.behaviours.reset(pos, rng)
         return pos
 
     def _reset_state(self, groups: np.ndarray, rng: np.random.Generator, pos: np.ndarray):
@@ -106,18 +112,34 @@ class Crowd:
         speed = rng.normal(self.cfg.desired_speed_mean, self.cfg.desired_speed_std, size=n)
         speed = np.clip(speed, self.cfg.desired_speed_min, self.cfg.desired_speed_max)
         route_pos = np.zeros(n, dtype=np.int64)
-        waypoint = np.array([self.routes[g][0] for g in groups], dtype=np.int64)
+        # Standing groups (empty routes) point at waypoint 0 (if any); nobody reads it.
+        waypoint = np.array([r[0] if len(r) else 0 for r in (self.routes[g] for g in groups)],
+                            dtype=np.int64)  # fmt: skip
         self.state = CrowdState(groups, route_pos, waypoint, speed, np.full(n, np.inf), np.zeros(n))
 
     # ----------------------------------------------------------------- routing
-    def update_waypoints(self, pos: np.ndarray, dt: float, nav: NavField) -> None:
+    def update_waypoints(
+        self, pos: np.ndarray, dt: float, nav: NavField, vel: np.ndarray | None = None
+    ) -> None:
         """Advance people who reached their waypoint or made no progress for `stuck_time`.
 
         Progress is the walkable-grid distance of the nav field, so walking round a wall, which
-        first takes one farther away in a straight line, counts as progress.
+        first takes one farther away in a straight line, counts as progress. The velocities
+        (`vel`, zero if not given) place the spot a person begins to wait at (`behaviours`).
         """
-        s = self.state
+        s, b = self.state, self.behaviours
         if s is None or len(pos) == 0:
+            return
+        if b is not None:
+            behaviours.advance(
+                pos, s.group, s.route_pos, s.waypoint, s.best_dist, s.stuck_for, dt,
+                self.cfg.stuck_time, self.cfg.stuck_progress, self.targets, self.target_radius,
+                self._route_flat, self._route_start, self._route_len, nav.distance, nav.origin,
+                nav.resolution, b.wait, b.queue, b.sink, b.source, b.attractions, b.free_at,
+                b.wait_left, b.waiting_at, b.seen, b.curiosity, b.respawn, b.home,
+                2 * self.cfg.radius + behaviours.JOIN_GAP,
+                np.zeros_like(pos) if vel is None else vel, self.cfg.relaxation_time,
+            )  # fmt: skip
             return
         _advance_waypoints(
             pos, s.group, s.route_pos, s.waypoint, s.best_dist, s.stuck_for, dt,
@@ -125,6 +147,37 @@ class Crowd:
             self._route_flat, self._route_start, self._route_len, nav.distance, nav.origin,
             nav.resolution,
         )  # fmt: skip
+
+    def standing_directions(self, pos: np.ndarray, vel: np.ndarray, goal_dir: np.ndarray) -> None:
+        """Replace, in place, the desired directions of whoever stands this update by the pull
+        back to their spot (`behaviours`); nothing to do without behaviours."""
+        if self.behaviours is None or self.state is None:
+            return
+        who = self.behaviours.standing(self._route_len, self.state.group)
+        if who.any():
+            goal_dir[who] = self.behaviours.keep_to_spot(pos, vel, who)
+
+    def respawn(
+        self, pos: np.ndarray, robot: np.ndarray, robot_radius: float, grid: EdgeGrid
+    ) -> np.ndarray:
+        """Move whoever is due to re-enter to a free spot of their spawn area (rows of `pos`
+        change in place); returns their indices, with their route restarted."""
+        b, s = self.behaviours, self.state
+        if b is None or s is None or not b.respawn.any():
+            return np.zeros(0, dtype=np.int64)
+        groups = self.world.groups
+        spawns = np.array([g.spawn for g in groups], dtype=float)
+        halves = np.array([g.spread for g in groups], dtype=float) / 2.0
+        moved, _ = behaviours.respawn_spots(
+            b, pos, spawns, halves, s.group, robot, robot_radius, self.cfg.radius, grid
+        )
+        for i in moved:
+            b.home[i] = pos[i]
+            route = self.routes[s.group[i]]
+            s.route_pos[i], s.waypoint[i] = 0, route[0]
+            s.best_dist[i], s.stuck_for[i] = np.inf, 0.0
+            b.wait_left[i], b.waiting_at[i], b.seen[i], b.respawn[i] = 0.0, -1, -1, False
+        return moved
 
 
 @numba.njit(cache=True)

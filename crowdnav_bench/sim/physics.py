@@ -150,6 +150,14 @@ class PhysicsWorld:
         self._rows = np.array([row_of[i] for i in wanted], dtype=np.int64)
         self._num_rows = len(ids)
 
+    def move_pedestrians(self, indices: np.ndarray, positions: np.ndarray) -> None:
+        """Teleport some pedestrians (people re-entering at a spawn area), at rest."""
+        for i, (x, y) in zip(indices, positions, strict=True):
+            body = self.ped_bodies[int(i)]
+            body.position = (float(x), float(y))
+            body.velocity = (0.0, 0.0)
+            self.space.reindex_shapes_for_body(body)
+
     def place_robot(self, x: float, y: float, yaw: float) -> None:
         self.robot_body.position = (x, y)
         self.robot_body.angle = yaw

@@ -166,12 +166,21 @@ class Simulator:
     def _crowd_velocities(self, robot_xy: np.ndarray, robot_vel: np.ndarray) -> np.ndarray:
         """Route bookkeeping, then the social-force model's velocities for the next period."""
         crowd, nav, grid = self.crowd, self.navfield, self.edge_grid
-        crowd.update_waypoints(self.ped_pos, self.cfg.crowd.update_period, nav)
+        crowd.update_waypoints(self.ped_pos, self.cfg.crowd.update_period, nav, self.ped_vel)
+        if crowd.behaviours is not None:  # sinks and sources: people re-enter at spawn areas
+            moved = crowd.respawn(self.ped_pos, robot_xy, self.cfg.robot.radius, grid)
+            if len(moved):
+                self.ped_vel[moved] = 0.0
+                self.physics.move_pedestrians(moved, self.ped_pos[moved])
         st = crowd.state
-        goal_dir = desired_directions(
-            self.ped_pos, st.waypoint, nav.targets, nav.origin, nav.resolution, nav.visible,
-            nav.direction,
-        )  # fmt: skip
+        if len(nav.targets):
+            goal_dir = desired_directions(
+                self.ped_pos, st.waypoint, nav.targets, nav.origin, nav.resolution, nav.visible,
+                nav.direction,
+            )  # fmt: skip
+        else:  # only standing groups
+            goal_dir = np.zeros_like(self.ped_pos)
+        crowd.standing_directions(self.ped_pos, self.ped_vel, goal_dir)  # who waits or stands
         return social_force_velocities(
             self.ped_pos, self.ped_vel, goal_dir, st.desired_speed, robot_xy, robot_vel,
             self.cfg.robot.radius, self._reaction, self._params, self.cfg.crowd.update_period,

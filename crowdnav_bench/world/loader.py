@@ -29,6 +29,7 @@ from scipy import ndimage
 from crowdnav_bench.world.geometry import signed_distance, static_geometry
 from crowdnav_bench.world.grid import OccupancyGrid
 from crowdnav_bench.world.schema import (
+    Attraction,
     BoxObstacle,
     DiscObstacle,
     Extent,
@@ -122,7 +123,11 @@ def builtin_world_path(name: str) -> Path:
 
 
 def load_world(path_or_name: str | os.PathLike[str]) -> World:
-    """Load a built-in world by name (case-insensitive) or a world file by path."""
+    """Load a built-in world by name (case-insensitive) or a world file by path.
+
+    A path ending in ``.xml`` is a PEDSIM scenario, imported with `pedsim.import_pedsim`'s
+    defaults.
+    """
     if isinstance(path_or_name, str) and path_or_name.lower() in BUILTIN_WORLDS:
         path = builtin_world_path(path_or_name)
     else:
@@ -139,6 +144,10 @@ def load_world(path_or_name: str | os.PathLike[str]) -> World:
                 "",
                 f"neither a world file nor a built-in world name; built-in: {BUILTIN_WORLDS}",
             )
+        if path.suffix.lower() == ".xml":
+            from crowdnav_bench.world.pedsim import import_pedsim  # imports this module
+
+            return import_pedsim(path)
     return parse_world(_read_yaml(path), source=str(path))
 
 
@@ -212,6 +221,11 @@ class _Reader:
             raise self.fail(path, f"must be a list of {size} numbers", value)
         return tuple(self.number(v, f"{path}[{i}]") for i, v in enumerate(value))
 
+    def flag(self, value: Any, path: str) -> bool:
+        if not isinstance(value, bool):
+            raise self.fail(path, "must be true or false", value)
+        return value
+
     def text(self, value: Any, path: str) -> str:
         if not isinstance(value, str) or not value.strip():
             raise self.fail(path, "must be a non-empty string", value)
@@ -237,6 +251,7 @@ _TOP_OPTIONAL = {
     "waypoints",
     "groups",
     "free_regions",
+    "attractions",
 }
 
 
@@ -274,6 +289,10 @@ def parse_world(data: Any, source: str = "<memory>") -> World:
             for i, reg in enumerate(r.seq(doc.get("free_regions", []), "free_regions"))
         ),
         description=_description(r, doc.get("description", "")),
+        attractions=tuple(
+            _attraction(r, a, f"attractions[{i}]", extent)
+            for i, a in enumerate(r.seq(doc.get("attractions", []), "attractions"))
+        ),
         source=source,
     )
     _check_placements(r, world)
@@ -356,31 +375,66 @@ def _waypoints(r: _Reader, value: Any, extent: Extent) -> tuple[Waypoint, ...]:
         p = f"waypoints.{name}"
         if not isinstance(name, str) or not name:
             raise r.fail("waypoints", "waypoint names must be non-empty strings", name)
-        m = r.mapping(item, p, {"at", "radius"}, set())
+        m = r.mapping(item, p, {"at", "radius"}, {"wait", "queue", "sink"})
         x, y = r.point(m["at"], f"{p}.at")
         if not extent.contains(x, y):
             raise r.fail(f"{p}.at", "outside the extent", m["at"])
-        out.append(Waypoint(name, x, y, r.number(m["radius"], f"{p}.radius", 0.0)))
+        wp = Waypoint(
+            name,
+            x,
+            y,
+            r.number(m["radius"], f"{p}.radius", 0.0),
+            wait=r.number(m.get("wait", 0.0), f"{p}.wait", 0.0, strict=False),
+            queue=r.flag(m.get("queue", False), f"{p}.queue"),
+            sink=r.flag(m.get("sink", False), f"{p}.sink"),
+        )
+        if wp.sink and (wp.queue or wp.wait):
+            raise r.fail(p, "a sink cannot also be a queue or have a wait", item)
+        out.append(wp)
     return tuple(out)
 
 
+def _attraction(r: _Reader, value: Any, path: str, extent: Extent) -> Attraction:
+    m = r.mapping(value, path, {"name", "center", "size", "dwell", "share"}, set())
+    center = r.point(m["center"], f"{path}.center")
+    if not extent.contains(*center):
+        raise r.fail(f"{path}.center", "outside the extent", m["center"])
+    size = r.point(m["size"], f"{path}.size")
+    for j, s in enumerate(size):
+        r.number(s, f"{path}.size[{j}]", 0.0)
+    share = r.number(m["share"], f"{path}.share", 0.0, strict=False)
+    if share > 1.0:
+        raise r.fail(f"{path}.share", "must be at most 1", m["share"])
+    return Attraction(
+        name=r.text(m["name"], f"{path}.name"),
+        center=center,  # type: ignore[arg-type]
+        size=size,  # type: ignore[arg-type]
+        dwell=r.number(m["dwell"], f"{path}.dwell", 0.0),
+        share=share,
+    )
+
+
 def _group(r: _Reader, value: Any, path: str, names: set[str], extent: Extent) -> PedestrianGroup:
-    m = r.mapping(value, path, {"spawn", "spread", "weight", "route"}, set())
+    m = r.mapping(value, path, {"spawn", "spread", "weight", "route"}, {"source"})
     spawn = r.point(m["spawn"], f"{path}.spawn")
     if not extent.contains(*spawn):
         raise r.fail(f"{path}.spawn", "outside the extent", m["spawn"])
     spread = r.point(m["spread"], f"{path}.spread")
     for j, s in enumerate(spread):
         r.number(s, f"{path}.spread[{j}]", 0.0, strict=False)
-    route = r.seq(m["route"], f"{path}.route", 1)
+    route = r.seq(m["route"], f"{path}.route")  # empty: a standing group
     for j, name in enumerate(route):
         if not isinstance(name, str) or name not in names:
             raise r.fail(f"{path}.route[{j}]", f"unknown waypoint; known: {sorted(names)}", name)
+    source = r.flag(m.get("source", False), f"{path}.source")
+    if source and not route:
+        raise r.fail(f"{path}.route", "a source group needs a route to walk")
     return PedestrianGroup(
         spawn=spawn,  # type: ignore[arg-type]
         spread=spread,  # type: ignore[arg-type]
         weight=r.number(m["weight"], f"{path}.weight", 0.0),
         route=tuple(route),
+        source=source,
     )
 
 

@@ -1,51 +1,62 @@
-"""Import PEDSIM scenario XML files as `World`s.
+"""Import PEDSIM scenario XML files (pedsim_ros' format) as `World`s.
 
-A PEDSIM scenario has wall segments (``<obstacle x1 y1 x2 y2/>``), named waypoints
-(``<waypoint id x y r/>``), waiting queues (``<queue id x y/>``) and agent clusters
-(``<agent x y n dx dy type>`` with ``<addwaypoint id/>`` / ``<addqueue id/>`` children). Type 2
-is the robot; every other type is a pedestrian group of weight ``n``.
+`pedsim_xml` reads the elements; this module maps them onto the world schema (docs/worlds.md,
+"Importing PEDSIM scenarios", has the table):
 
-What PEDSIM files lack is filled in with documented defaults (docs/worlds.md), each of which can be
-overridden by an argument:
+* ``<obstacle>`` segments become walls (chained into polylines), ``<rectangle>`` / ``<circle>``
+  mapped box / disc obstacles;
+* ``<waypoint>`` becomes a waypoint; ``b="2"`` (sink) makes it a sink, ``b="1"`` (source) is
+  only drawn by pedsim_ros and stays a plain waypoint;
+* ``<queue>`` becomes a queueing waypoint of radius `default_radius` serving one person per
+  `queue_wait` seconds;
+* ``<agent>`` clusters become groups of weight ``n`` (type 2 is the robot); a cluster without
+  waypoints, or of a type in `standing_types`, stands; ``<source>`` clusters become source
+  groups (members re-enter at the source after their route or at a sink);
+* ``<attraction>`` becomes an attraction where passers-by pause `attraction_dwell` seconds, a
+  share ``min(1, strength * share_per_strength)`` of them.
+
+What PEDSIM files lack is filled in with documented defaults, each overridable by an argument:
 
 * extent: bounding box of every coordinate in the file, padded by `EXTENT_PAD`;
 * free_regions: one rectangle, the bounding box of the wall segments (the grid's free-space
   sampler keeps only cells clear of walls and reachable from the robot start);
 * route: the robot agent's own waypoints, then every other waypoint, in file order, keeping those
-  clear of walls by the robot radius and reachable from the robot start (at least 2 are needed);
-* robot_start: the type-2 agent's position, yaw 0;
-* queues become plain waypoints of radius `default_radius` (nobody waits in them).
-
-The file is parsed with xml.etree after refusing any DOCTYPE or ENTITY declaration, which closes
-the entity-expansion and external-entity attacks that plain expat would otherwise allow.
+  clear of walls and obstacles by the robot radius, reachable from the robot start and at least
+  `MIN_LEG` from the goal before (at least 2 are needed);
+* robot_start: the type-2 agent's position, yaw 0.
 """
 
 from __future__ import annotations
 
 import math
 import os
-import re
-import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from crowdnav_bench.world.geometry import StaticGeometry, signed_distance, wall_quads
+from crowdnav_bench.world.geometry import (
+    StaticGeometry,
+    obstacle_geometry,
+    signed_distance,
+    wall_quads,
+)
 from crowdnav_bench.world.loader import (
     MAX_EXTENT_SIDE,
-    MAX_MAGNITUDE,
     ROBOT_RADIUS,
     WorldFileError,
     parse_world,
     reachable,
 )
-from crowdnav_bench.world.schema import Extent, Point, Wall, World
+from crowdnav_bench.world.pedsim_xml import Scenario, read_scenario
+from crowdnav_bench.world.schema import BoxObstacle, DiscObstacle, Extent, Point, Wall, World
 
 EXTENT_PAD = 0.5
+MIN_LEG = 1.0  # m: a default route goal this close to the previous one (or the start) is dropped
 ROBOT_TYPE = 2
-_SKIPPED = {"attraction"}  # PEDSIM attraction areas have no counterpart in the world schema
-_DANGEROUS = re.compile(rb"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
+QUEUE_WAIT = 1.0  # s per person served: the mean of pedsim_ros' Gamma(2, 0.5 s) service time
+ATTRACTION_DWELL = 30.0  # s: pedsim_ros ends shopping at 0.03 per second, a mean of ~33 s
+SHARE_PER_STRENGTH = 0.1  # share of passers-by who pause, per unit of attraction strength
 
 
 def import_pedsim(
@@ -58,37 +69,48 @@ def import_pedsim(
     wall_thickness: float = 0.2,
     default_radius: float = 1.0,
     join_walls: bool = True,
+    scale: float | None = None,
+    queue_wait: float = QUEUE_WAIT,
+    attraction_dwell: float = ATTRACTION_DWELL,
+    share_per_strength: float = SHARE_PER_STRENGTH,
+    standing_types: tuple[int, ...] = (),
 ) -> World:
-    """Read a PEDSIM scenario; `free_regions` rows are (xmin, xmax, ymin, ymax)."""
+    """Read a PEDSIM scenario; `free_regions` rows are (xmin, xmax, ymin, ymax).
+
+    `scale` multiplies every length in the file (default: the root's ``scale`` attribute, else
+    1); `default_radius`, `route`, `free_regions` and `robot_start` are in metres already.
+    """
     path = Path(path)
     source = str(path)
-    root = _parse_xml(path)
-    segments, waypoints, agents = _read_elements(root, source, default_radius)
-    robots = [a for a in agents if a["type"] == ROBOT_TYPE]
-    peds = [a for a in agents if a["type"] != ROBOT_TYPE]
+    for key, value in (("queue_wait", queue_wait), ("attraction_dwell", attraction_dwell),
+                       ("share_per_strength", share_per_strength)):  # fmt: skip
+        if not (isinstance(value, int | float) and 0 <= value < float("inf")):
+            raise WorldFileError(source, key, "must be a finite number >= 0", value)
+    sc = read_scenario(path, scale, default_radius)
+    robots = [a for a in sc.agents if a["type"] == ROBOT_TYPE]
+    peds = [a for a in sc.agents if a["type"] != ROBOT_TYPE]
     if robot_start is None:
         if not robots:
             raise WorldFileError(source, "scenario", "no robot agent (type 2) and no robot_start")
         robot_start = (robots[0]["x"], robots[0]["y"], 0.0)
-    walls = _join(segments) if join_walls else [[s[:2], s[2:]] for s in segments]
+    segs = sc.segments
+    walls = _join(segs) if join_walls else [[s[:2], s[2:]] for s in segs]
     doc: dict[str, Any] = {
         "name": name or path.stem,
-        "description": f"imported from PEDSIM scenario {path.name}",
-        "extent": _extent(segments, waypoints, agents, robot_start),
+        "description": f"imported from PEDSIM scenario {path.name}"
+        + (f" (scale {sc.scale:g})" if sc.scale != 1 else ""),
+        "extent": _extent(sc, robot_start),
         "wall_thickness": wall_thickness,
         "walls": [{"points": [list(p) for p in w]} for w in walls],
-        "waypoints": {k: {"at": [v[0], v[1]], "radius": v[2]} for k, v in waypoints.items()},
-        "groups": [
-            {
-                "spawn": [a["x"], a["y"]],
-                "spread": [a["dx"], a["dy"]],
-                "weight": a["n"],
-                "route": a["route"],
-            }
-            for a in peds
-        ],  # fmt: skip
+        "obstacles": [
+            {"box": {"center": [b[0], b[1]], "size": [b[2], b[3]], "yaw": b[4]}} for b in sc.boxes
+        ] + [{"disc": {"center": [d[0], d[1]], "radius": d[2]}} for d in sc.discs],
+        "waypoints": {k: _waypoint(v, queue_wait) for k, v in sc.waypoints.items()},
+        "groups": [_group(a, standing_types) for a in peds],
+        "attractions": [_attraction(a, attraction_dwell, share_per_strength)
+                        for a in sc.attractions],
         "robot_start": list(robot_start),
-    }
+    }  # fmt: skip
     # The default route below rasterises the extent, so bound it before parse_world would.
     for axis in ("x", "y"):
         lo, hi = doc["extent"][axis]
@@ -97,116 +119,49 @@ def import_pedsim(
                 source,
                 "scenario",
                 f"coordinates span more than the {MAX_EXTENT_SIDE:g} m a world may have in {axis}"
-                f" (bounding box padded by {EXTENT_PAD} m)",
+                f" (bounding box padded by {EXTENT_PAD} m); pass scale= for files in other units",
                 [lo, hi],
             )
     if free_regions is None:
-        xs = [c for s in segments for c in (s[0], s[2])] or [robot_start[0]]
-        ys = [c for s in segments for c in (s[1], s[3])] or [robot_start[1]]
-        free_regions = [(min(xs), max(xs), min(ys), max(ys))]
+        free_regions = [_bounds(sc, robot_start, shapes_only=True)]
     doc["free_regions"] = [{"x": [r[0], r[1]], "y": [r[2], r[3]]} for r in free_regions]
     if route is None:
-        order = [w for a in robots for w in a["route"]] + list(waypoints)
-        route = _default_route(doc, order, waypoints, source)
+        order = [w for a in robots for w in a["route"]] + list(sc.waypoints)
+        route = _default_route(doc, sc, order, source)
     doc["route"] = [list(p) for p in route]
     return parse_world(doc, source=f"{source} (imported)")
 
 
-def _parse_xml(path: Path) -> ET.Element:
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise WorldFileError(str(path), "", f"cannot read file: {exc}") from None
-    if _DANGEROUS.search(raw):
-        raise WorldFileError(str(path), "", "DOCTYPE/ENTITY declarations are not allowed")
-    try:
-        root = ET.fromstring(raw)
-    except ET.ParseError as exc:
-        raise WorldFileError(str(path), "", f"not well-formed XML: {exc}") from None
-    except LookupError as exc:  # the XML declaration names an encoding Python does not know
-        raise WorldFileError(str(path), "", f"cannot decode XML: {exc}") from None
-    if root.tag != "scenario":
-        raise WorldFileError(str(path), root.tag, "root element must be <scenario>")
-    return root
+def _waypoint(w: dict[str, Any], queue_wait: float) -> dict[str, Any]:
+    entry: dict[str, Any] = {"at": [w["x"], w["y"]], "radius": w["r"]}
+    if w["b"] == "sink":
+        entry["sink"] = True
+    if w["queue"]:
+        entry |= {"queue": True, "wait": queue_wait}
+    return entry
 
 
-def _attr(el: ET.Element, where: str, key: str, source: str, default: float | None = None) -> float:
-    raw = el.get(key)
-    if raw is None:
-        if default is not None:
-            return default
-        raise WorldFileError(source, f"{where}@{key}", "missing attribute")
-    try:
-        value = float(raw)
-    except ValueError:
-        raise WorldFileError(source, f"{where}@{key}", "not a number", raw) from None
-    if not math.isfinite(value):
-        raise WorldFileError(source, f"{where}@{key}", "must be finite", raw)
-    if abs(value) > MAX_MAGNITUDE:
-        raise WorldFileError(
-            source, f"{where}@{key}", f"must be at most {MAX_MAGNITUDE:g} in magnitude", raw
-        )
-    return value
+def _group(agent: dict[str, Any], standing_types: tuple[int, ...]) -> dict[str, Any]:
+    route = [] if agent["type"] in standing_types else list(agent["route"])
+    entry = {
+        "spawn": [agent["x"], agent["y"]],
+        "spread": [agent["dx"], agent["dy"]],
+        "weight": agent["n"],
+        "route": route,
+    }
+    if agent["source"] and route:  # a source of standing people is a standing group
+        entry["source"] = True
+    return entry
 
 
-def _read_elements(
-    root: ET.Element, source: str, default_radius: float
-) -> tuple[list[tuple[float, float, float, float]], dict[str, tuple[float, float, float]], list]:
-    segments: list[tuple[float, float, float, float]] = []
-    waypoints: dict[str, tuple[float, float, float]] = {}
-    agents: list[dict[str, Any]] = []
-    counts: dict[str, int] = {}
-    for el in root:
-        if not isinstance(el.tag, str):
-            continue  # comments and processing instructions
-        counts[el.tag] = counts.get(el.tag, 0) + 1
-        where = f"{el.tag}[{counts[el.tag] - 1}]"
-        if el.tag == "obstacle":
-            seg = tuple(_attr(el, where, k, source) for k in ("x1", "y1", "x2", "y2"))
-            if math.dist(seg[:2], seg[2:]) < 1e-6:
-                raise WorldFileError(source, where, "zero-length obstacle segment", el.attrib)
-            segments.append(seg)  # type: ignore[arg-type]
-        elif el.tag in ("waypoint", "queue"):
-            wid = el.get("id")
-            if not wid:
-                raise WorldFileError(source, f"{where}@id", "missing or empty id")
-            if wid in waypoints:
-                raise WorldFileError(source, f"{where}@id", "duplicate waypoint id", wid)
-            radius = _attr(el, where, "r", source, default_radius)
-            if radius <= 0:
-                raise WorldFileError(source, f"{where}@r", "must be > 0", el.get("r"))
-            waypoints[wid] = (_attr(el, where, "x", source), _attr(el, where, "y", source), radius)
-        elif el.tag == "agent":
-            agents.append(_agent(el, where, source))
-        elif el.tag not in _SKIPPED:
-            raise WorldFileError(source, where, "unknown element", el.tag)
-    for i, agent in enumerate(agents):
-        for j, wid in enumerate(agent["route"]):
-            if wid not in waypoints:
-                raise WorldFileError(
-                    source, f"agent[{i}]/waypoint[{j}]@id", "unknown waypoint or queue id", wid
-                )
-    return segments, waypoints, agents
-
-
-def _agent(el: ET.Element, where: str, source: str) -> dict[str, Any]:
-    agent = {k: _attr(el, where, k, source, 0.0 if k in ("dx", "dy") else None)
-             for k in ("x", "y", "n", "dx", "dy")}  # fmt: skip
-    agent["type"] = int(_attr(el, where, "type", source, 0.0))
-    if agent["type"] != ROBOT_TYPE and agent["n"] <= 0:
-        raise WorldFileError(source, f"{where}@n", "a pedestrian cluster needs n > 0", el.get("n"))
-    for key in ("dx", "dy"):
-        if agent[key] < 0:
-            raise WorldFileError(source, f"{where}@{key}", "must be >= 0", el.get(key))
-    agent["route"] = []
-    for child in el:
-        if child.tag in ("addwaypoint", "addqueue"):
-            if not child.get("id"):
-                raise WorldFileError(source, f"{where}/{child.tag}@id", "missing or empty id")
-            agent["route"].append(child.get("id"))
-    if agent["type"] != ROBOT_TYPE and not agent["route"]:
-        raise WorldFileError(source, where, "a pedestrian cluster needs at least one waypoint")
-    return agent
+def _attraction(a: dict[str, Any], dwell: float, per_strength: float) -> dict[str, Any]:
+    return {
+        "name": a["id"],
+        "center": [a["x"], a["y"]],
+        "size": [a["width"], a["height"]],
+        "dwell": dwell,
+        "share": min(1.0, a["strength"] * per_strength),
+    }
 
 
 def _join(segments: list[tuple[float, float, float, float]]) -> list[list[Point]]:
@@ -220,28 +175,48 @@ def _join(segments: list[tuple[float, float, float, float]]) -> list[list[Point]
     return walls
 
 
-def _extent(segments: list, waypoints: dict, agents: list, start: tuple) -> dict:
-    xs = [start[0]] + [v[0] for v in waypoints.values()] + [a["x"] for a in agents]
-    ys = [start[1]] + [v[1] for v in waypoints.values()] + [a["y"] for a in agents]
-    for s in segments:
-        xs += [s[0], s[2]]
-        ys += [s[1], s[3]]
+def _bounds(sc: Scenario, start: tuple, shapes_only: bool = False) -> tuple[float, ...]:
+    """(xmin, xmax, ymin, ymax) of the walls and obstacles (`shapes_only`) or of everything."""
+    xs = [c for s in sc.segments for c in (s[0], s[2])]
+    ys = [c for s in sc.segments for c in (s[1], s[3])]
+    for cx, cy, w, h, _ in sc.boxes:  # the box's circumscribed square, whatever its yaw
+        half = float(np.hypot(w, h)) / 2
+        xs += [cx - half, cx + half]
+        ys += [cy - half, cy + half]
+    for cx, cy, r in sc.discs:
+        xs += [cx - r, cx + r]
+        ys += [cy - r, cy + r]
+    if not shapes_only or not xs:
+        xs += [start[0]] + [v["x"] for v in sc.waypoints.values()] + [a["x"] for a in sc.agents]
+        ys += [start[1]] + [v["y"] for v in sc.waypoints.values()] + [a["y"] for a in sc.agents]
+    if not shapes_only:
+        for a in sc.attractions:
+            xs += [a["x"] - a["width"] / 2, a["x"] + a["width"] / 2]
+            ys += [a["y"] - a["height"] / 2, a["y"] + a["height"] / 2]
+    return min(xs), max(xs), min(ys), max(ys)
+
+
+def _extent(sc: Scenario, start: tuple) -> dict:
+    xmin, xmax, ymin, ymax = _bounds(sc, start)
     return {
-        "x": [min(xs) - EXTENT_PAD, max(xs) + EXTENT_PAD],
-        "y": [min(ys) - EXTENT_PAD, max(ys) + EXTENT_PAD],
+        "x": [xmin - EXTENT_PAD, xmax + EXTENT_PAD],
+        "y": [ymin - EXTENT_PAD, ymax + EXTENT_PAD],
     }
 
 
-def _default_route(doc: dict, order: list[str], waypoints: dict, source: str) -> list[Point]:
+def _default_route(doc: dict, sc: Scenario, order: list[str], source: str) -> list[Point]:
     """Waypoint positions, in `order`, that a robot could stand on; duplicates dropped."""
     quads = [
         q
         for w in doc["walls"]
         for q in wall_quads(Wall(tuple(tuple(p) for p in w["points"]), doc["wall_thickness"]))
     ]
-    geometry = StaticGeometry(np.array(quads).reshape(-1, 4, 2), np.zeros((0, 3)))
+    shapes = [BoxObstacle((b[0], b[1]), (b[2], b[3]), b[4]) for b in sc.boxes]
+    shapes += [DiscObstacle((d[0], d[1]), d[2]) for d in sc.discs]
+    geometry: StaticGeometry = obstacle_geometry(shapes, quads)
     names = list(dict.fromkeys(order))
-    points = np.array([waypoints[n][:2] for n in names], dtype=float).reshape(-1, 2)
+    points = np.array([[sc.waypoints[n]["x"], sc.waypoints[n]["y"]] for n in names], dtype=float)
+    points = points.reshape(-1, 2)
     clear = signed_distance(geometry, points) >= ROBOT_RADIUS + 1e-3
     (xmin, xmax), (ymin, ymax) = doc["extent"]["x"], doc["extent"]["y"]
     inside = (
@@ -254,7 +229,12 @@ def _default_route(doc: dict, order: list[str], waypoints: dict, source: str) ->
     # Waypoints outside the building or in a walled-off room would fail the env's planner.
     reach = reachable(geometry, extent, tuple(doc["robot_start"][:2]), points)
     keep = clear & inside & reach
-    route = [tuple(p) for p, ok in zip(points.tolist(), keep, strict=True) if ok]
+    route: list[Point] = []
+    last = tuple(doc["robot_start"][:2])
+    for p, ok in zip(points.tolist(), keep, strict=True):
+        if ok and math.dist(p, last) >= MIN_LEG:  # e.g. a "robot_start" waypoint: no leg at all
+            route.append((p[0], p[1]))
+            last = p
     if len(route) < 2:
         raise WorldFileError(
             source,
@@ -262,4 +242,4 @@ def _default_route(doc: dict, order: list[str], waypoints: dict, source: str) ->
             "fewer than 2 waypoints are clear of walls and reachable from the robot start;"
             " pass route=[...]",
         )
-    return route  # type: ignore[return-value]
+    return route

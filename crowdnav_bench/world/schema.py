@@ -67,12 +67,23 @@ Obstacle = BoxObstacle | DiscObstacle
 
 @dataclass(frozen=True)
 class Waypoint:
-    """A named pedestrian waypoint: walk toward (x, y), switch once within `radius`."""
+    """A named pedestrian waypoint: walk toward (x, y), switch once within `radius`.
+
+    Optional behaviours (all off by default; `crowdnav_bench.sim.behaviours` runs them):
+    `wait` > 0 makes whoever arrives stand there that many seconds before walking on; with
+    `queue` they are served one at a time in order of arrival (each `wait` seconds after the one
+    before), and whoever comes within a step of someone waiting there has arrived too (a line
+    forms); `sink` sends whoever arrives back to their group's spawn area (they leave, and a new
+    person enters there).
+    """
 
     name: str
     x: float
     y: float
     radius: float
+    wait: float = 0.0
+    queue: bool = False
+    sink: bool = False
 
 
 @dataclass(frozen=True)
@@ -81,13 +92,34 @@ class PedestrianGroup:
 
     Members spawn uniformly in the rectangle `spawn` ± `spread`/2 and walk `route` (waypoint
     names) in a loop. `weight` is the group's share of the crowd: the world splits a crowd of N
-    pedestrians over its groups in proportion to the weights (largest remainder).
+    pedestrians over its groups in proportion to the weights (largest remainder). An empty
+    route makes a standing group (its members stand where they spawned, still pushed by the
+    others and the robot). A `source` group's members walk their route once and then re-enter
+    at the spawn area, so people keep arriving there (PEDSIM's ``<source>``, in a crowd of
+    fixed size).
     """
 
     spawn: Point
     spread: Point
     weight: float
     route: tuple[str, ...]
+    source: bool = False
+
+
+@dataclass(frozen=True)
+class Attraction:
+    """An area that passers-by pause in (a shop window, a notice board).
+
+    A walking pedestrian who enters the rectangle `center` ± `size`/2 stops there for `dwell`
+    seconds with probability `share` (decided once per entry, deterministically per person:
+    `crowdnav_bench.sim.behaviours`), then walks on toward the same waypoint.
+    """
+
+    name: str
+    center: Point
+    size: Point
+    dwell: float
+    share: float
 
 
 @dataclass(frozen=True)
@@ -125,6 +157,7 @@ class World:
     route: tuple[Point, ...]
     free_regions: tuple[Region, ...]
     description: str = ""
+    attractions: tuple[Attraction, ...] = ()
     source: str = field(default="<memory>", compare=False)
 
     def waypoint(self, name: str) -> Waypoint:

@@ -13,7 +13,7 @@ from typing import Any
 
 import yaml
 
-from crowdnav_bench.world.schema import BoxObstacle, Obstacle, World
+from crowdnav_bench.world.schema import BoxObstacle, Obstacle, PedestrianGroup, Waypoint, World
 
 
 def _num(v: float) -> float | int:
@@ -30,6 +30,30 @@ def _obstacle_dict(ob: Obstacle) -> dict:
     if isinstance(ob, BoxObstacle):
         return {"box": {"center": _pt(ob.center), "size": _pt(ob.size), "yaw": _num(ob.yaw)}}
     return {"disc": {"center": _pt(ob.center), "radius": _num(ob.radius)}}
+
+
+def _waypoint_dict(wp: Waypoint) -> dict:
+    # Behaviours are written only when set, so files without them read as before.
+    entry: dict[str, Any] = {"at": [_num(wp.x), _num(wp.y)], "radius": _num(wp.radius)}
+    if wp.wait:
+        entry["wait"] = _num(wp.wait)
+    if wp.queue:
+        entry["queue"] = True
+    if wp.sink:
+        entry["sink"] = True
+    return entry
+
+
+def _group_dict(g: PedestrianGroup) -> dict:
+    entry: dict[str, Any] = {
+        "spawn": _pt(g.spawn),
+        "spread": _pt(g.spread),
+        "weight": _num(g.weight),
+        "route": list(g.route),
+    }
+    if g.source:
+        entry["source"] = True
+    return entry
 
 
 def world_to_dict(world: World) -> dict:
@@ -51,25 +75,31 @@ def world_to_dict(world: World) -> dict:
         "walls": walls,
         "obstacles": [_obstacle_dict(o) for o in world.obstacles],
         "unmapped_obstacles": [_obstacle_dict(o) for o in world.unmapped_obstacles],
-        "waypoints": {
-            wp.name: {"at": [_num(wp.x), _num(wp.y)], "radius": _num(wp.radius)}
-            for wp in world.waypoints
-        },
-        "groups": [
-            {
-                "spawn": _pt(g.spawn),
-                "spread": _pt(g.spread),
-                "weight": _num(g.weight),
-                "route": list(g.route),
-            }
-            for g in world.groups
-        ],
+        "waypoints": {wp.name: _waypoint_dict(wp) for wp in world.waypoints},
+        "groups": [_group_dict(g) for g in world.groups],
         "robot_start": _pt((world.robot_start.x, world.robot_start.y, world.robot_start.yaw)),
         "route": [_pt(p) for p in world.route],
         "free_regions": [
             {"x": [_num(g.xmin), _num(g.xmax)], "y": [_num(g.ymin), _num(g.ymax)]}
             for g in world.free_regions
         ],
+    } | _attractions(world)
+
+
+def _attractions(world: World) -> dict:
+    if not world.attractions:
+        return {}
+    return {
+        "attractions": [
+            {
+                "name": a.name,
+                "center": _pt(a.center),
+                "size": _pt(a.size),
+                "dwell": _num(a.dwell),
+                "share": _num(a.share),
+            }
+            for a in world.attractions
+        ]
     }
 
 

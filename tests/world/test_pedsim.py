@@ -23,7 +23,7 @@ def test_fixture_import():
     # The four room sides chain into one closed polyline; the pillar stays separate.
     assert [len(w.points) for w in world.walls] == [5, 2]
     assert {wp.name for wp in world.waypoints} == {"a", "b", "c", "desk"}
-    assert world.waypoint("desk").radius == 1.0  # queues become plain waypoints
+    assert world.waypoint("desk").radius == 1.0  # queues get default_radius (and a wait)
     assert (world.robot_start.x, world.robot_start.y) == (1.0, 1.0)
     assert [g.weight for g in world.groups] == [4.0, 6.0]
     assert world.groups[1].route == ("desk", "a") and world.groups[1].spread == (2.0, 1.0)
