@@ -44,9 +44,15 @@ MARKS = {"ahead": " ▲", "behind": " ▼"}  # in the success table: significant
 def main(argv=None) -> str:
     args = parse_args(__doc__.splitlines()[0], argv)
     results = {v.label: run_variant(NAME, v, GRID, args) for v in VARIANTS}
+    return planner_tables(NAME, "All six worlds", GRID, results)
+
+
+def planner_tables(name: str, title: str, grid: Grid, results: dict) -> str:
+    """``<name>.md`` (every figure, each planner paired against PRIEST) and ``<name>_success.md``
+    (both success rates, one column per planner, ▲ / ▼ where significantly apart from PRIEST)."""
     rows, success = [], []
-    for world in GRID.worlds:
-        for peds in GRID.peds:
+    for world in grid.worlds:
+        for peds in grid.peds:
             cell = (world, peds, "global")
             own = {"world": world, "peds": peds, "success": "own"}
             paper = {"world": world, "peds": peds, "success": "paper"}
@@ -74,19 +80,19 @@ def main(argv=None) -> str:
                     line[variant.label] = replace(figure, mark=mark)
             success += [own, paper]
     notes = (
-        f"{GRID.seeds} seeds, global plan. {SUCCESS_NOTES} {VERDICT_NOTES} Verdicts are each "
-        f"planner's against {REFERENCE}. Failures per run of 20 trials (ped. coll.: "
+        f"{grid.seeds} seeds, global plan. {SUCCESS_NOTES} {VERDICT_NOTES} Verdicts are each "
+        f"planner's against {REFERENCE}. Failures per run of {grid.goals} trials (ped. coll.: "
         "robot-caused only), mean over seeds ± 95 % t-interval; min gap: the smallest distance "
         "between the robot's and a pedestrian's disc over a run (negative: contact); time < "
         "1.2 m: share of driving time with a pedestrian within 1.2 m."
     )
     write_table(
-        f"{NAME}_success", "All six worlds: both success rates", success,
-        f"{GRID.seeds} seeds of 20 goals each, global plan. {SUCCESS_NOTES} ▲ / ▼: ahead of / "
-        f"behind {REFERENCE} at 95 %, paired on the same seeds (all_worlds.md has the "
+        f"{name}_success", f"{title}: both success rates", success,
+        f"{grid.seeds} seeds of {grid.goals} goals each, global plan. {SUCCESS_NOTES} ▲ / ▼: "
+        f"ahead of / behind {REFERENCE} at 95 %, paired on the same seeds ({name}.md has the "
         "differences, the failures and the social metrics).",
     )  # fmt: skip
-    return write_table(NAME, "All six worlds: every planner", rows, notes)
+    return write_table(name, f"{title}: every planner", rows, notes)
 
 
 if __name__ == "__main__":
