@@ -25,14 +25,15 @@ eval: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/crowdnav-demo
 
-# Tests run against the installed (non-editable) package, from the repository root.
-# The paper's tables and figure, and the six-world sweep (experiments/); each script resumes
+# The paper's tables and figure, the six-world and imported-scenario sweeps (experiments/); each script resumes
 # where it stopped, so an interrupted run continues. After new weights: EXPERIMENTS_FLAGS=--fresh.
-EXPERIMENTS := table3_ablation table2_changed_map table1_comparison all_worlds compute_time
+EXPERIMENTS := table3_ablation table2_changed_map table1_comparison all_worlds imported_scenarios \
+	compute_time
 experiments: $(STAMP)
 	$(BIN)/pip install --quiet --no-deps --force-reinstall .
 	for e in $(EXPERIMENTS); do $(BIN)/python experiments/$$e.py --no-progress $(EXPERIMENTS_FLAGS) || exit 1; done
 
+# Tests run against the installed (non-editable) package, from the repository root.
 test: $(STAMP)
 	$(BIN)/pip install --quiet --no-deps --force-reinstall .
 	$(BIN)/pytest -q -m "not slow"

@@ -20,7 +20,13 @@ from crowdnav_bench.eval import RunSpec, iter_run
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 RESULTS = EXPERIMENTS / "results"
 # Tables whose figures come from the deterministic protocol (compute_time is wall-clock).
-DETERMINISTIC = ("table1_comparison", "table2_changed_map", "table3_ablation", "all_worlds")
+DETERMINISTIC = (
+    "table1_comparison",
+    "table2_changed_map",
+    "table3_ablation",
+    "all_worlds",
+    "imported_scenarios",
+)
 COMMITTED = [n for n in DETERMINISTIC if (RESULTS / f"{n}.md").exists()]
 
 
