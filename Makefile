@@ -26,7 +26,8 @@ demo: $(STAMP)
 	$(BIN)/crowdnav-demo
 
 # The paper's tables and figure, the six-world and imported-scenario sweeps (experiments/);
-# each script resumes where it stopped, so an interrupted run continues. After new weights: EXPERIMENTS_FLAGS=--fresh.
+# each script resumes where it stopped, so an interrupted run continues.
+# After new weights: EXPERIMENTS_FLAGS=--fresh.
 EXPERIMENTS := table3_ablation table2_changed_map table1_comparison all_worlds imported_scenarios \
 	compute_time
 experiments: $(STAMP)
