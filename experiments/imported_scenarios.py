@@ -1,7 +1,7 @@
 """Beyond the six worlds: every benchmark planner in two scenarios imported from PEDSIM XML
 (worlds/pedsim/: a room with an information-desk queue and standing groups, and an airport hall
 with check-in queues and shop attractions), to see whether the planners' ranking carries over
-to crowds that queue, stand and stop. Global plan, 35 pedestrians, 10 seeds of 7 goals (the
+to crowds that queue, stand and stop. Global plan, 35 pedestrians, 5 seeds of 7 goals (the
 smaller scenario's route has 7 goals); every planner paired against PRIEST on the same seeds.
 Run from the repository root:
 
@@ -19,7 +19,7 @@ GRID = Grid(
     worlds=["worlds/pedsim/social_contexts.xml", "worlds/pedsim/airport_activities.xml"],
     peds=[35],
     modes=[GLOBAL],
-    seeds=10,
+    seeds=5,
     goals=7,
 )
 
