@@ -81,6 +81,15 @@ def install_old(rev: str) -> Path:
     return site
 
 
+def install_tree(name: str = "crowdnav_ab_worktree") -> Path:
+    """This working tree (uncommitted changes included) installed, no dependencies, into a
+    folder of its own under the temp dir, afresh each call: the venv's copy may be older."""
+    site = Path(tempfile.gettempdir()) / name
+    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--upgrade",
+                    "--target", str(site), str(REPO)], check=True, capture_output=True)  # fmt: skip
+    return site
+
+
 def run_child(steps: int, site: Path | None) -> dict[str, float]:
     env = dict(os.environ)
     if site is not None:

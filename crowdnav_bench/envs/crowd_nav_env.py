@@ -321,18 +321,21 @@ class CrowdNavEnv(gym.Env):
     def _observation(self) -> dict[str, np.ndarray]:
         sim, robot = self.sim, self.sim.robot
         tracks, mask = sim.pedestrian_tracks()
-        np.clip(tracks[:, 2:], -PED_SPEED_BOUND, PED_SPEED_BOUND, out=tracks[:, 2:])
+        vel = tracks[:, 2:]  # clipped in place; maximum then minimum is np.clip without NaNs
+        np.minimum(np.maximum(vel, -PED_SPEED_BOUND, out=vel), PED_SPEED_BOUND, out=vel)
         c, s = math.cos(robot.yaw), math.sin(robot.yaw)
         gx, gy = self.goal[0] - robot.x, self.goal[1] - robot.y
         goal = np.array([c * gx + s * gy, -s * gx + c * gy], dtype=np.float32)
         path = self._path.ahead_robot(robot.x, robot.y, robot.yaw).astype(np.float32)
         span = self._span
+        for a in (goal, path):
+            np.minimum(np.maximum(a, -span, out=a), span, out=a)
         return {
             "scan": sim.scan(self.np_random),
             "pedestrians": tracks,
             "pedestrians_mask": mask,
-            "goal": np.clip(goal, -span, span),
-            "path": np.clip(path, -span, span),
+            "goal": goal,
+            "path": path,
             "velocity": np.array([robot.v, robot.omega], dtype=np.float32),
         }
 

@@ -20,6 +20,8 @@ from crowdnav_bench.sim.social_force import EdgeGrid
 from crowdnav_bench.world.geometry import StaticGeometry, signed_distance
 from crowdnav_bench.world.schema import World
 
+_DECIDE_MARGIN = 1e-9  # m; the estimate is within ~1e-14 m of numpy's signed distance
+
 
 class SpawnError(RuntimeError):
     """The world cannot host the requested crowd."""
@@ -43,6 +45,8 @@ class Crowd:
         self.cfg = cfg
         self.geometry = geometry
         self._edges = np.ascontiguousarray(geometry.edges, dtype=np.float64)
+        self._polygons = np.ascontiguousarray(geometry.polygons, dtype=np.float64).reshape(-1, 4, 2)
+        self._discs = np.ascontiguousarray(geometry.discs, dtype=np.float64).reshape(-1, 3)
         names = [wp.name for wp in world.waypoints]
         self.targets = np.array([[wp.x, wp.y] for wp in world.waypoints], dtype=float).reshape(
             -1, 2
@@ -70,7 +74,8 @@ class Crowd:
         """
         sizes = self.world.group_sizes(num)
         r = self.cfg.radius
-        positions: list[np.ndarray] = []
+        positions = np.empty((sum(sizes), 2))
+        count = 0
         groups = []
         for gi, (group, size) in enumerate(zip(self.world.groups, sizes, strict=True)):
             centre = np.asarray(group.spawn, dtype=float)
@@ -78,20 +83,13 @@ class Crowd:
             placed = 0
             for _attempt in range(60):
                 cand = centre + rng.uniform(-half, half, size=(64, 2))
-                ok = signed_distance(self.geometry, cand) > r + 0.05
+                ok = self._clear_of_static(cand, r + 0.05)
                 ok &= np.linalg.norm(cand - keep_clear, axis=1) > keep_clear_radius + r + 0.3
                 ok &= _line_of_sight(cand, centre, self._edges)
-                for p in cand[ok]:
-                    if placed == size:
-                        break
-                    if (
-                        positions
-                        and np.min(np.linalg.norm(np.asarray(positions) - p, axis=1)) < 2 * r + 0.05
-                    ):
-                        continue
-                    positions.append(p)
-                    groups.append(gi)
-                    placed += 1
+                before = count
+                count = _place_candidates(cand, ok, positions, count, size - placed, 2 * r + 0.05)
+                groups += [gi] * (count - before)
+                placed += count - before
                 if placed == size:
                     break
                 half = half + 0.25
@@ -100,11 +98,24 @@ class Crowd:
                     f"world {self.world.name!r}: group {gi} spawned only {placed} of {size} "
                     f"pedestrians around {tuple(centre)}"
                 )
-        pos = np.asarray(positions, dtype=float).reshape(-1, 2)
+        pos = positions[:count]
         self._reset_state(np.asarray(groups, dtype=np.int64), rng, pos)
         if self.behaviours is not None:
             self.behaviours.reset(pos, rng)
         return pos
+
+    def _clear_of_static(self, points: np.ndarray, threshold: float) -> np.ndarray:
+        """``signed_distance(geometry, points) > threshold``, the same decision for every point:
+        a compiled estimate settles the points clearly on one side (it differs from numpy's
+        value by a few ulps at most, far inside the margin) and only the points within
+        `_DECIDE_MARGIN` of the threshold get numpy's exact evaluation."""
+        g = self.geometry
+        estimate = _signed_distance_estimate(points, self._polygons, self._discs)
+        ok = estimate > threshold
+        close = np.abs(estimate - threshold) <= _DECIDE_MARGIN
+        if close.any():
+            ok[close] = signed_distance(g, points[close]) > threshold
+        return ok
 
     def _reset_state(self, groups: np.ndarray, rng: np.random.Generator, pos: np.ndarray):
         # best_dist starts at infinity: the first update records the real path distance.
@@ -209,3 +220,57 @@ def _advance_waypoints(
             waypoint[i] = route_flat[route_start[g] + route_pos[i]]
             stuck[i] = 0.0
             best[i] = _grid_value(distance, waypoint[i], x, y, origin, resolution)
+
+
+@numba.njit(cache=True)
+def _signed_distance_estimate(points, polygons, discs):
+    """`geometry.signed_distance`'s formula, compiled: sqrt for numpy's hypot, so a value can
+    differ from numpy's in the last bits; callers decide near a threshold with numpy's."""
+    out = np.empty(points.shape[0])
+    for k in range(points.shape[0]):
+        px, py = points[k, 0], points[k, 1]
+        best = np.inf
+        for q in range(polygons.shape[0]):
+            dist = np.inf
+            inside = True
+            for e in range(4):
+                ax, ay = polygons[q, e, 0], polygons[q, e, 1]
+                f = (e + 1) % 4
+                abx, aby = polygons[q, f, 0] - ax, polygons[q, f, 1] - ay
+                apx, apy = px - ax, py - ay
+                t = (apx * abx + apy * aby) / max(abx * abx + aby * aby, 1e-12)
+                t = min(max(t, 0.0), 1.0)
+                dx, dy = px - (ax + t * abx), py - (ay + t * aby)
+                dist = min(dist, math.sqrt(dx * dx + dy * dy))
+                if abx * apy - aby * apx < 0.0:
+                    inside = False
+            best = min(best, -dist if inside else dist)
+        for q in range(discs.shape[0]):
+            dx, dy = px - discs[q, 0], py - discs[q, 1]
+            best = min(best, math.sqrt(dx * dx + dy * dy) - discs[q, 2])
+        out[k] = best
+    return out
+
+
+@numba.njit(cache=True)
+def _place_candidates(cand, ok, positions, count, wanted, min_gap):
+    """Append to ``positions[:count]``, in order, up to `wanted` of the candidates flagged `ok`
+    that keep `min_gap` from everyone placed so far (numpy's norm: sqrt of dx*dx + dy*dy);
+    returns the new count."""
+    for k in range(cand.shape[0]):
+        if wanted == 0:
+            break
+        if not ok[k]:
+            continue
+        px, py = cand[k, 0], cand[k, 1]
+        clash = False
+        for m in range(count):
+            dx, dy = positions[m, 0] - px, positions[m, 1] - py
+            if math.sqrt(dx * dx + dy * dy) < min_gap:
+                clash = True
+                break
+        if not clash:
+            positions[count, 0], positions[count, 1] = px, py
+            count += 1
+            wanted -= 1
+    return count

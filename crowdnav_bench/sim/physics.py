@@ -65,6 +65,8 @@ class PhysicsWorld:
         self.ped_radius = ped_radius
         self.ped_mass = mass
         self.ped_bodies: list[pymunk.Body] = []
+        self._ped_shapes: list[pymunk.Circle] = []
+        self._scratch = pymunk.Space()  # no shapes, no gravity: clears reused bodies' bias
         self.contacts = Contacts()
         self.time = 0.0  # simulated time at the end of the substep being stepped (the caller's)
         self._ped_index: dict[pymunk.Shape, int] = {}
@@ -122,23 +124,48 @@ class PhysicsWorld:
         arbiter.process_collision = False  # a kinematic body cannot be pushed back anyway
 
     def set_pedestrians(self, positions: np.ndarray) -> None:
-        """Replace the crowd by discs at `positions` (N, 2), at rest."""
-        for body in self.ped_bodies:
-            self.space.remove(body, *body.shapes)
+        """Replace the crowd by discs at `positions` (N, 2), at rest.
+
+        The previous crowd's bodies are removed and, as many as are needed, added again with
+        a new body's state (at rest, angle 0, no force) rather than rebuilt: the space then
+        holds exactly what fresh bodies would give it (Chipmunk numbers a shape when it is
+        added, and the bodies go back in the same order), for a fifth of the cost.
+        """
+        old = list(zip(self.ped_bodies, self._ped_shapes, strict=True))
+        for body, shape in old:
+            self.space.remove(body, shape)
+        if old:
+            # The solver leaves a bias velocity on bodies in contact, used and zeroed by the next
+            # position update; a fresh body has none. A step of an empty space zeroes it (the
+            # position and velocity it moves are set again below).
+            bodies = [body for body, _ in old]
+            self._scratch.add(*bodies)
+            self._scratch.step(1e-3)
+            self._scratch.remove(*bodies)
         self.ped_bodies = []
+        self._ped_shapes = []
         self._ped_index = {}
         self._touching = {}
         self._parted = {}
         moment = pymunk.moment_for_circle(self.ped_mass, 0.0, self.ped_radius)
-        for x, y in positions:
-            body = pymunk.Body(self.ped_mass, moment)
+        for k, (x, y) in enumerate(positions):
+            if k < len(old):
+                body, shape = old[k]
+                body.angle = 0.0
+                body.velocity = (0.0, 0.0)
+                body.angular_velocity = 0.0
+                body.force = (0.0, 0.0)
+                body.torque = 0.0
+            else:
+                body = pymunk.Body(self.ped_mass, moment)
+                shape = pymunk.Circle(body, self.ped_radius)
+                shape.collision_type = PEDESTRIAN
+                shape.friction = 0.0
             body.position = (float(x), float(y))
-            shape = pymunk.Circle(body, self.ped_radius)
-            shape.collision_type = PEDESTRIAN
-            shape.friction = 0.0
             self.space.add(body, shape)
             self._ped_index[shape] = len(self.ped_bodies)
             self.ped_bodies.append(body)
+            self._ped_shapes.append(shape)
         self._map_rows()
 
     def _map_rows(self) -> None:
@@ -149,6 +176,7 @@ class PhysicsWorld:
         wanted = [self.robot_body.id] + [b.id for b in self.ped_bodies]
         self._rows = np.array([row_of[i] for i in wanted], dtype=np.int64)
         self._num_rows = len(ids)
+        self._table = np.zeros((self._num_rows, 2))
 
     def move_pedestrians(self, indices: np.ndarray, positions: np.ndarray) -> None:
         """Teleport some pedestrians (people re-entering at a spawn area), at rest."""
@@ -175,7 +203,7 @@ class PhysicsWorld:
 
     def set_velocities(self, ped_velocity: np.ndarray, robot_velocity) -> None:
         """Write the robot's and every pedestrian's velocity in one batch call."""
-        table = np.zeros((self._num_rows, 2))
+        table = self._table  # every row is rewritten: _rows covers the robot and all people
         table[self._rows[0]] = robot_velocity
         table[self._rows[1:]] = ped_velocity
         self._update.set_float_buf(table.tobytes())

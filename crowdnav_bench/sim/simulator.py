@@ -13,6 +13,7 @@ import time
 from collections import defaultdict
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from crowdnav_bench.sim.config import REACTIONS, SimConfig
@@ -199,23 +200,13 @@ class Simulator:
     def pedestrian_tracks(self) -> tuple[np.ndarray, np.ndarray]:
         """Ground-truth tracks [x, y, vx, vy] in the robot frame, nearest first, plus mask."""
         m = self.cfg.max_tracked
-        tracks = np.zeros((m, 4), dtype=np.float32)
-        mask = np.zeros(m, dtype=np.float32)
         if len(self.ped_pos) == 0:
-            return tracks, mask
+            return np.zeros((m, 4), dtype=np.float32), np.zeros(m, dtype=np.float32)
         c, s = math.cos(self.robot.yaw), math.sin(self.robot.yaw)
-        # world -> robot frame, written out: `@` would call OpenBLAS, whose dgemm kernel (FMA or
-        # not) depends on the CPU (issue 19)
-        d, v = self.ped_pos - [self.robot.x, self.robot.y], self.ped_vel
-        rel = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=1)
-        vel = np.stack([c * v[:, 0] + s * v[:, 1], -s * v[:, 0] + c * v[:, 1]], axis=1)
-        dist = np.hypot(rel[:, 0], rel[:, 1])
-        order = np.argsort(dist, kind="stable")
-        order = order[dist[order] <= self.cfg.tracking_radius][:m]
-        tracks[: len(order), :2] = rel[order]
-        tracks[: len(order), 2:] = vel[order]
-        mask[: len(order)] = 1.0
-        return tracks, mask
+        return _tracks(
+            self.ped_pos, self.ped_vel, self.robot.x, self.robot.y, c, s,
+            self.cfg.tracking_radius, m,
+        )  # fmt: skip
 
     def min_pedestrian_distance(self) -> float:
         """Gap between the robot's and the nearest pedestrian's discs (inf without people)."""
@@ -223,3 +214,33 @@ class Simulator:
             return math.inf
         d = np.hypot(self.ped_pos[:, 0] - self.robot.x, self.ped_pos[:, 1] - self.robot.y)
         return float(d.min() - self.cfg.robot.radius - self.cfg.crowd.radius)
+
+
+@numba.njit(cache=True)
+def _tracks(pos, vel, x, y, c, s, radius, m):
+    """`Simulator.pedestrian_tracks` in one compiled pass, numpy's arithmetic term for term: the
+    rotation written out (`@` would call OpenBLAS, whose dgemm kernel, FMA or not, depends on the
+    CPU: issue 19), the distance from libm's hypot as np.hypot, a stable sort by distance."""
+    n = pos.shape[0]
+    rel = np.empty((n, 2))
+    rot = np.empty((n, 2))
+    dist = np.empty(n)
+    for i in range(n):
+        dx, dy = pos[i, 0] - x, pos[i, 1] - y
+        vx, vy = vel[i, 0], vel[i, 1]
+        rel[i, 0], rel[i, 1] = c * dx + s * dy, -s * dx + c * dy
+        rot[i, 0], rot[i, 1] = c * vx + s * vy, -s * vx + c * vy
+        dist[i] = math.hypot(rel[i, 0], rel[i, 1])
+    order = np.argsort(dist, kind="mergesort")
+    tracks = np.zeros((m, 4), dtype=np.float32)
+    mask = np.zeros(m, dtype=np.float32)
+    k = 0
+    for i in order:
+        if k == m:
+            break
+        if dist[i] <= radius:
+            tracks[k, 0], tracks[k, 1] = rel[i, 0], rel[i, 1]
+            tracks[k, 2], tracks[k, 3] = rot[i, 0], rot[i, 1]
+            mask[k] = 1.0
+            k += 1
+    return tracks, mask

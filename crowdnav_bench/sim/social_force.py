@@ -184,21 +184,29 @@ def social_force_velocities(
     as_agent = reaction == 1 or reaction == 2
     count = pos.shape[0]
     out = np.empty_like(vel)
+    # pair[i, j] (j > i): the force on i from j, computed once per pair. The force on j from i is
+    # its exact negation (every input of `_interaction` flips sign, rounding is symmetric), so row
+    # j subtracts it; each person still sums over j = 0, 1, ... in index order, and a skipped
+    # pair adds an exact zero (sx is never -0.0), so the sums are bit-identical to a full loop.
+    pair = np.empty((count, count, 2))
     for i in range(count):
         px, py, vx, vy = pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1]
         ax = f_des * (v0[i] * goal_dir[i, 0] - vx) / tau
         ay = f_des * (v0[i] * goal_dir[i, 1] - vy) / tau
         sx, sy = 0.0, 0.0
-        for j in range(count):
-            if j == i:
-                continue
+        for j in range(i):
+            sx -= pair[j, i, 0]
+            sy -= pair[j, i, 1]
+        for j in range(i + 1, count):
             dx, dy = pos[j, 0] - px, pos[j, 1] - py
             dist = math.sqrt(dx * dx + dy * dy)
             if dist > cutoff or dist < 1e-9:
+                pair[i, j, 0], pair[i, j, 1] = 0.0, 0.0
                 continue
             fx, fy = _interaction(
                 dx, dy, dist, vx - vel[j, 0], vy - vel[j, 1], lam, gamma, n, n_prime, skip
             )
+            pair[i, j, 0], pair[i, j, 1] = fx, fy
             sx += fx
             sy += fy
         rdx, rdy = robot_pos[0] - px, robot_pos[1] - py
