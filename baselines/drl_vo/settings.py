@@ -7,6 +7,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from crowdnav_bench.sim.config import REACTIONS
+
 HERE = Path(__file__).resolve().parent
 WARM_STARTS = ("dagger", "weights", "pure_pursuit", "none")
 
@@ -22,6 +24,11 @@ class TrainSettings:
     time_limit: float = 45.0  # s per training episode (the evaluator's limits are longer)
     goal_tolerance: float = 0.5  # the evaluator's
     fresh_crowd_every: int = 10  # episodes; the others keep the running crowd (1 = never)
+    # The crowd's reaction to the robot (SimConfig crowd.robot_reaction), pinned to the
+    # evaluator's default rather than inherited from SimConfig: the shipped weights (2026-12-15)
+    # trained under the default of the time, react_to_robot=True (today's "pedsim", every
+    # pedestrian contact ending the episode), and the default changed under them on 2026-12-18.
+    robot_reaction: str = "attentive"
     num_envs: int = 2  # one worker process per core
     seed: int = 0
     # network
@@ -86,6 +93,10 @@ class TrainSettings:
             raise ValueError("n_steps * num_envs must be a positive multiple of batch_size")
         if self.network not in ("light", "paper"):
             raise ValueError(f"network must be 'light' or 'paper', got {self.network!r}")
+        if self.robot_reaction not in REACTIONS:
+            raise ValueError(
+                f"robot_reaction must be one of {', '.join(REACTIONS)}, got {self.robot_reaction!r}"
+            )
         if self.warm_start not in WARM_STARTS:
             raise ValueError(f"warm_start must be one of {WARM_STARTS}, got {self.warm_start!r}")
         if self.warm_start == "weights" and not self.warm_start_weights:

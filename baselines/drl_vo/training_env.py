@@ -67,6 +67,7 @@ def make_raw_env(s: TrainSettings) -> DrlVoReward:
         max_goal_distance=s.max_goal_distance,
         time_limit=s.time_limit,
         goal_tolerance=s.goal_tolerance,
+        sim_config={"crowd": {"robot_reaction": s.robot_reaction}},
     )
     if s.fresh_crowd_every > 1:
         env = ContinuingCrowd(env, s.fresh_crowd_every)
