@@ -28,6 +28,7 @@ import numpy as np
 from crowdnav_bench.eval.metrics import TrialMeter, run_summary
 from crowdnav_bench.eval.platform import fingerprint
 from crowdnav_bench.eval.spec import RunSpec
+from crowdnav_bench.sim.global_planner import NoPathError
 
 
 class PlannerFailure(Exception):
@@ -175,8 +176,14 @@ def wait_until_clear(env, spot: tuple[float, float, float]) -> float:
     first step, an artefact of the protocol rather than the planner's doing. The check reads
     the simulator's true positions of everyone: the robot's tracks cover only the people near
     where it waits, which can be 20 m from the spot. Returns the wait.
+
+    Where the robot stopped has no plan to the spot (it left an open scenario's extent, or was
+    pushed into a wall), it waits parked at the spot itself instead.
     """
-    env.reset(options={"goal": spot[:2], "keep_crowd": True})
+    try:
+        env.reset(options={"goal": spot[:2], "keep_crowd": True})
+    except NoPathError:
+        env.reset(options={"start": spot, "goal": spot[:2], "keep_crowd": True})
     waited, dt = 0.0, env.cfg.control_period
     reach = env.cfg.robot.radius + env.cfg.crowd.radius + CLEAR_GAP
     while waited < CLEAR_WAIT:

@@ -156,3 +156,24 @@ def test_path_irregularity_and_personal_space():
     assert rec["path_irregularity"] == pytest.approx(math.pi / 2)  # pi rad over 2 m
     assert rec["personal_space_time"] == pytest.approx(0.1)
     assert rec["min_pedestrian_distance"] == 1.0 and rec["compute_us"] == [1000, 1000]
+
+
+def test_restart_wait_copes_with_a_robot_outside_the_extent():
+    """A robot that failed outside the world's extent (open imported scenarios have no walls
+    around them) has no plan to its restart spot: it waits parked at the spot instead."""
+    from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
+    from crowdnav_bench.eval.protocol import wait_until_clear
+    from crowdnav_bench.sim.global_planner import NoPathError
+    from crowdnav_bench.world.schema import Pose
+
+    env = CrowdNavEnv(world="lobby", num_pedestrians=5)
+    route = env.world.route
+    env.reset(seed=0, options={"start": (*route[0], 0.0), "goal": route[1]})
+    e = env.world.extent
+    env.sim.place_robot(Pose(e.xmax + 2.0, e.ymin - 2.0, 0.0))
+    with pytest.raises(NoPathError):  # what the wait's plain reset used to end the run with
+        env.reset(options={"goal": route[1], "keep_crowd": True})
+    spot = (*route[1], 0.5)
+    wait_until_clear(env, spot)
+    assert (env.sim.robot.x, env.sim.robot.y) == route[1]
+    assert env.sim.robot.yaw == 0.5
