@@ -170,6 +170,26 @@ class ObstacleField:
         return cls(grid, static_axis, dyn_x, dyn_y, dynamic_axis)
 
     @classmethod
+    def from_tracks(
+        cls,
+        static_points: np.ndarray,
+        dyn_x: np.ndarray,
+        dyn_y: np.ndarray,
+        static_axis: float,
+        dynamic_axis: float,
+        extent: float = 7.0,
+        resolution: float = 0.1,
+    ) -> ObstacleField:
+        """Like `build`, with the pedestrians' predicted positions (M, T) at the trajectory
+        times given directly (robot frame of the planning instant) instead of extrapolated."""
+        dyn_x = np.asarray(dyn_x, dtype=np.float64)
+        dyn_y = np.asarray(dyn_y, dtype=np.float64)
+        if dyn_x.ndim != 2 or dyn_x.shape != dyn_y.shape:
+            raise ValueError(f"dyn_x {dyn_x.shape} and dyn_y {dyn_y.shape}: expected (M, T) each")
+        grid = StaticGrid(static_points, extent, resolution)
+        return cls(grid, static_axis, dyn_x, dyn_y, dynamic_axis)
+
+    @classmethod
     def empty(cls, times: np.ndarray) -> ObstacleField:
         """No obstacles at all (the projection then only enforces the speed/acceleration bounds)."""
         none = np.zeros((0, 4))

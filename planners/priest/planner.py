@@ -13,6 +13,7 @@ from . import linalg
 from .config import PriestConfig
 from .obstacles import ObstacleField, downsample_scan, nearest_pedestrians
 from .optimizer import InitialDistribution, PlanningProblem, PlanResult, PriestOptimizer
+from .prediction import PedestrianPredictor
 
 
 def _array(obs: Mapping[str, Any], key: str, shape: tuple[int, ...]) -> np.ndarray:
@@ -51,8 +52,10 @@ class PriestPlanner:
         self,
         config: PriestConfig | None = None,
         initial: InitialDistribution | None = None,
+        predictor: PedestrianPredictor | None = None,
         **overrides: Any,
     ) -> None:
+        self.predictor: PedestrianPredictor | None = None  # the plain constant velocity
         config = config or PriestConfig()
         self.config = config.updated(**overrides) if overrides else config
         self.control_period = self.config.control_period
@@ -62,6 +65,7 @@ class PriestPlanner:
         self._cmd_rows = self.basis.rows_at([self.config.lookahead_time, self.control_period])
         self.debug: dict[str, Any] = {}
         self._compile()
+        self.predictor = predictor  # after the throw-away plan: a predictor may need an env
         self.reset({})
 
     def _compile(self) -> None:
@@ -83,6 +87,8 @@ class PriestPlanner:
 
     def reset(self, env_info: Mapping[str, Any] | None = None) -> None:
         """New trial: reseed (``env_info['seed']`` if given) and forget the previous plan."""
+        if self.predictor is not None and hasattr(self.predictor, "reset"):
+            self.predictor.reset(env_info)
         seed = (env_info or {}).get("seed", self.config.seed)
         self.rng = np.random.default_rng(seed)
         self._previous: np.ndarray | None = None
@@ -99,18 +105,26 @@ class PriestPlanner:
         initial_state = np.array([[0.0, v0, acc0[0]], [0.0, 0.0, acc0[1]]])
         scan = _array(obs, "scan", (0,))
         static = downsample_scan(scan, cfg.max_static, cfg.static_range)
-        peds = _array(obs, "pedestrians", (0, 4))
-        mask = obs.get("pedestrians_mask")
-        peds = nearest_pedestrians(peds, mask, cfg.max_dynamic)
-        field = ObstacleField.build(
-            static, peds, self.basis.times, cfg.static_axis, cfg.dynamic_axis,
-            cfg.grid_extent, cfg.grid_resolution,
-        )  # fmt: skip
+        warm = self.warm_start()
+        if self.predictor is None:  # the observed tracks, extrapolated at constant velocity
+            peds = _array(obs, "pedestrians", (0, 4))
+            mask = obs.get("pedestrians_mask")
+            peds = nearest_pedestrians(peds, mask, cfg.max_dynamic)
+            field = ObstacleField.build(
+                static, peds, self.basis.times, cfg.static_axis, cfg.dynamic_axis,
+                cfg.grid_extent, cfg.grid_resolution,
+            )  # fmt: skip
+        else:
+            dyn_x, dyn_y = self.predictor(obs, self.basis.times, warm)
+            field = ObstacleField.from_tracks(
+                static, dyn_x, dyn_y, cfg.static_axis, cfg.dynamic_axis, cfg.grid_extent,
+                cfg.grid_resolution,
+            )  # fmt: skip
         goal = _array(obs, "goal", (2,))[:2]
         subgoal, reference = subgoal_and_reference(
             goal, _array(obs, "path", (0, 2)), cfg.subgoal_distance, cfg.v_max * cfg.horizon
         )
-        return PlanningProblem(initial_state, subgoal, reference, field, self.warm_start())
+        return PlanningProblem(initial_state, subgoal, reference, field, warm)
 
     def warm_start(self) -> np.ndarray | None:
         """Previous plan, shifted one control period in time and moved into the new frame

@@ -3,7 +3,10 @@
 Run ``python -m crowdnav_bench.planners.crowdsurfer.data.collect`` (``--help`` for settings).
 
 The expert is PRIEST with a large budget, the global plan and the simulator's ground-truth
-pedestrian tracks (positions and velocities, no perception noise). It drives the robot in Lobby
+pedestrian tracks (positions and velocities, no perception noise); with ``--expert oracle`` it
+is `PriestOracle` (``planners/priest/oracle.py``), which plans against the crowd's simulated
+future instead of a constant-velocity extrapolation (pass its budget, e.g.
+``--expert-samples 240 --expert-iterations 16``). It drives the robot in Lobby
 with 35 pedestrians between random start/goal pairs, trial after trial through a running crowd.
 Every control step's observation goes through CrowdSurfer's `FeatureBuilder`; a sample pairs the
 features at time t with the trajectory the robot *actually drove* over the next 5 s, in the robot
@@ -59,6 +62,7 @@ class CollectSettings:
     trials_per_shard: int = 8
     seed: int = 1000
     workers: int = 2
+    expert: str = "priest"  # or "oracle": PriestOracle, the crowd's simulated future (privileged)
     expert_samples: int = 160
     expert_iterations: int = 12
     control_period: float = 0.1
@@ -143,10 +147,21 @@ def make_trials(cfg: CollectSettings, shard: int):
     return env, [trials[k % len(trials)] for k in range(cfg.trials_per_shard)]
 
 
-def make_expert(cfg: CollectSettings):
+def make_expert(cfg: CollectSettings, env=None):
+    """The expert that drives: PRIEST on the ground-truth tracks (``expert="priest"``), or
+    `PriestOracle` on the crowd's simulated future (``"oracle"``; it reads `env`'s simulator)."""
+    budget = {"num_samples": cfg.expert_samples, "iterations": cfg.expert_iterations}
+    if cfg.expert == "oracle":
+        from crowdnav_bench.planners.priest.oracle import PriestOracle
+
+        if env is None:
+            raise ValueError("the oracle expert needs the env it drives in")
+        return PriestOracle(env=env, **budget)
+    if cfg.expert != "priest":
+        raise ValueError(f"expert must be 'priest' or 'oracle', got {cfg.expert!r}")
     from crowdnav_bench.planners.priest import PriestPlanner
 
-    return PriestPlanner(num_samples=cfg.expert_samples, iterations=cfg.expert_iterations)
+    return PriestPlanner(**budget)
 
 
 def env_seed(cfg: CollectSettings, shard: int) -> int:
@@ -162,7 +177,7 @@ def collect_shard(settings: CollectSettings, shard: int) -> dict:
 
     cfg = settings
     env, routes = make_trials(cfg, shard)
-    expert = make_expert(cfg)
+    expert = make_expert(cfg, env)
     builder = FeatureBuilder(cfg.control_period)
     steps = int(round(HORIZON / cfg.control_period))
     rows: dict[str, list] = {"occupancy": [], "pedestrians": [], "heading": [], "coeffs": []}
