@@ -141,7 +141,8 @@ def _person_arrays(n: int) -> dict[str, np.ndarray]:
 
 
 @numba.njit(cache=True)
-def _grid_value(grid, w, x, y, origin, resolution):
+def grid_value(grid, w, x, y, origin, resolution):
+    """Waypoint w's walkable-grid distance field at (x, y), clamped to the grid."""
     cx = min(max(int(math.floor((x - origin[0]) / resolution)), 0), grid.shape[1] - 1)
     cy = min(max(int(math.floor((y - origin[1]) / resolution)), 0), grid.shape[2] - 1)
     return grid[w, cx, cy]
@@ -158,7 +159,7 @@ def _next_waypoint(i, x, y, g, route_pos, waypoint, best, stuck, route_flat, rou
     route_pos[i] = following % route_len[g]
     waypoint[i] = route_flat[route_start[g] + route_pos[i]]
     stuck[i] = 0.0
-    best[i] = _grid_value(distance, waypoint[i], x, y, origin, resolution)
+    best[i] = grid_value(distance, waypoint[i], x, y, origin, resolution)
 
 
 @numba.njit(cache=True)
@@ -206,7 +207,7 @@ def advance(
             wait_left[i] = 0.0
             home[i, 0], home[i, 1] = x, y  # for a re-entry due after the last waypoint (at rest)
             stuck[i] = 0.0
-            best[i] = _grid_value(distance, waypoint[i], x, y, origin, resolution)
+            best[i] = grid_value(distance, waypoint[i], x, y, origin, resolution)
             if waiting_at[i] >= 0:  # done at a waypoint; else an attraction: walk on to it
                 waiting_at[i] = -1
                 _next_waypoint(i, x, y, g, route_pos, waypoint, best, stuck, route_flat,
@@ -214,7 +215,7 @@ def advance(
                                resolution)  # fmt: skip
             continue
         w = waypoint[i]
-        d = _grid_value(distance, w, x, y, origin, resolution)
+        d = grid_value(distance, w, x, y, origin, resolution)
         if d < best[i] - progress:
             best[i] = d
             stuck[i] = 0.0

@@ -14,6 +14,7 @@ import numba
 import numpy as np
 
 from crowdnav_bench.sim import behaviours
+from crowdnav_bench.sim.behaviours import grid_value
 from crowdnav_bench.sim.config import CrowdConfig
 from crowdnav_bench.sim.navfield import NavField, _line_of_sight
 from crowdnav_bench.sim.social_force import EdgeGrid
@@ -192,13 +193,6 @@ class Crowd:
 
 
 @numba.njit(cache=True)
-def _grid_value(grid, w, x, y, origin, resolution):
-    cx = min(max(int(math.floor((x - origin[0]) / resolution)), 0), grid.shape[1] - 1)
-    cy = min(max(int(math.floor((y - origin[1]) / resolution)), 0), grid.shape[2] - 1)
-    return grid[w, cx, cy]
-
-
-@numba.njit(cache=True)
 def _advance_waypoints(
     pos, group, route_pos, waypoint, best, stuck, dt, stuck_time, progress, targets, radius,
     route_flat, route_start, route_len, distance, origin, resolution,
@@ -207,7 +201,7 @@ def _advance_waypoints(
     for i in range(pos.shape[0]):
         w = waypoint[i]
         x, y = pos[i, 0], pos[i, 1]
-        d = _grid_value(distance, w, x, y, origin, resolution)
+        d = grid_value(distance, w, x, y, origin, resolution)
         if d < best[i] - progress:
             best[i] = d
             stuck[i] = 0.0
@@ -219,7 +213,7 @@ def _advance_waypoints(
             route_pos[i] = (route_pos[i] + 1) % route_len[g]
             waypoint[i] = route_flat[route_start[g] + route_pos[i]]
             stuck[i] = 0.0
-            best[i] = _grid_value(distance, waypoint[i], x, y, origin, resolution)
+            best[i] = grid_value(distance, waypoint[i], x, y, origin, resolution)
 
 
 @numba.njit(cache=True)

@@ -166,8 +166,9 @@ class ObstacleField:
         # Constant-velocity extrapolation in the (frozen) robot frame of the planning instant.
         dyn_x = peds[:, :1] + peds[:, 2:3] * times[None, :]
         dyn_y = peds[:, 1:2] + peds[:, 3:4] * times[None, :]
-        grid = StaticGrid(static_points, extent, resolution)
-        return cls(grid, static_axis, dyn_x, dyn_y, dynamic_axis)
+        return cls.from_tracks(
+            static_points, dyn_x, dyn_y, static_axis, dynamic_axis, extent, resolution
+        )
 
     @classmethod
     def from_tracks(
