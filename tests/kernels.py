@@ -186,13 +186,19 @@ def numpy_blas() -> tuple[str, list[str]]:
     """Path of numpy's BLAS library and those entry points numpy calls that it exports."""
     import ctypes
 
-    import numpy as np  # noqa: F401 - loads the library
+    import numpy as np  # loads the library
     from threadpoolctl import threadpool_info
 
-    libs = [i for i in threadpool_info() if i["user_api"] == "blas"]
-    if not libs:
-        raise RuntimeError("numpy's BLAS library not found by threadpoolctl")
-    path = libs[0]["filepath"]
+    libs = [i["filepath"] for i in threadpool_info() if i["user_api"] == "blas"]
+    # Other packages bring BLAS libraries of their own (scipy.linalg loads scipy's OpenBLAS);
+    # numpy's is the one its wheel ships beside it (numpy.libs) or, in a source build, the only
+    # one loaded.
+    site = Path(np.__file__).resolve().parent.parent
+    own = [lib for lib in libs if Path(lib).resolve().is_relative_to(site / "numpy.libs")]
+    if len(own) == 1 or len(libs) == 1:
+        path = (own or libs)[0]
+    else:
+        raise RuntimeError(f"cannot tell numpy's BLAS library among {libs}")
     lib = ctypes.CDLL(path)
     # symbol decoration differs per build: scipy-openblas64 uses scipy_cblas_dgemm64_ and
     # scipy_dgesv_64_; a plain OpenBLAS cblas_dgemm and dgesv_
