@@ -149,6 +149,18 @@ def grid_value(grid, w, x, y, origin, resolution):
 
 
 @numba.njit(cache=True)
+def track_progress(i, w, x, y, best, stuck, dt, progress, distance, origin, resolution):
+    """Person i's progress timer toward waypoint w: reset on getting `progress` nearer (walkable
+    distance) than ever before, else advanced by dt."""
+    d = grid_value(distance, w, x, y, origin, resolution)
+    if d < best[i] - progress:
+        best[i] = d
+        stuck[i] = 0.0
+    else:
+        stuck[i] += dt
+
+
+@numba.njit(cache=True)
 def _next_waypoint(i, x, y, g, route_pos, waypoint, best, stuck, route_flat, route_start,
                    route_len, source, respawn, distance, origin, resolution):  # fmt: skip
     """Move person i on along its route; a source group's member re-enters after the last."""
@@ -215,12 +227,7 @@ def advance(
                                resolution)  # fmt: skip
             continue
         w = waypoint[i]
-        d = grid_value(distance, w, x, y, origin, resolution)
-        if d < best[i] - progress:
-            best[i] = d
-            stuck[i] = 0.0
-        else:
-            stuck[i] += dt
+        track_progress(i, w, x, y, best, stuck, dt, progress, distance, origin, resolution)
         dx, dy = targets[w, 0] - x, targets[w, 1] - y
         reached = dx * dx + dy * dy < radius[w] * radius[w]
         if not reached and queue[w]:

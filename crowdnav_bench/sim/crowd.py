@@ -14,7 +14,7 @@ import numba
 import numpy as np
 
 from crowdnav_bench.sim import behaviours
-from crowdnav_bench.sim.behaviours import grid_value
+from crowdnav_bench.sim.behaviours import grid_value, track_progress
 from crowdnav_bench.sim.config import CrowdConfig
 from crowdnav_bench.sim.navfield import NavField, _line_of_sight
 from crowdnav_bench.sim.social_force import EdgeGrid
@@ -201,12 +201,7 @@ def _advance_waypoints(
     for i in range(pos.shape[0]):
         w = waypoint[i]
         x, y = pos[i, 0], pos[i, 1]
-        d = grid_value(distance, w, x, y, origin, resolution)
-        if d < best[i] - progress:
-            best[i] = d
-            stuck[i] = 0.0
-        else:
-            stuck[i] += dt
+        track_progress(i, w, x, y, best, stuck, dt, progress, distance, origin, resolution)
         reached = math.hypot(targets[w, 0] - x, targets[w, 1] - y) < radius[w]
         if reached or stuck[i] > stuck_time:
             g = group[i]
