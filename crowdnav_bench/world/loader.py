@@ -24,10 +24,9 @@ from typing import Any
 
 import numpy as np
 import yaml
-from scipy import ndimage
 
 from crowdnav_bench.world.geometry import signed_distance, static_geometry
-from crowdnav_bench.world.grid import OccupancyGrid
+from crowdnav_bench.world.reach import ROBOT_RADIUS, reachable
 from crowdnav_bench.world.schema import (
     Attraction,
     BoxObstacle,
@@ -54,14 +53,11 @@ BUILTIN_WORLDS: tuple[str, ...] = (
     "square",
     "hospital",
 )
-ROBOT_RADIUS = 0.2  # clearance required around the robot start and every route goal
 DEFAULT_WALL_THICKNESS = 0.2
 _MIN_PIECE = 1e-6  # shorter wall pieces have no direction, so geometry cannot build a box
 MAX_FILE_BYTES = 4 << 20  # built-in worlds are ~4 KB; PyYAML's pure-Python parser is ~1 MB/s
 MAX_MAGNITUDE = 1e4  # m (and rad, weights): squared distances stay far from float overflow
 MAX_EXTENT_SIDE = 200.0  # m; the env's 0.05 m grids of a 200 m world are ~16 M cells
-REACH_RESOLUTION = 0.1  # m, the global planner's grid: a goal it cannot reach is an error here
-_SNAP = 0.5  # m, how far the global planner moves a start or goal onto its free grid
 
 # Bad values are quoted in errors, but never in full: a list of a million points, or a YAML
 # alias bomb (a few lines that expand to a billion references), would make the message itself
@@ -473,32 +469,16 @@ def _check_placements(r: _Reader, world: World) -> None:
                 f" (clearance {c:.3f} m)",
                 list(p),
             )
-    _check_reachable(r, world, places)
+    _check_reachable(r, world, geometry, places)
 
 
-def _check_reachable(r: _Reader, world: World, places: list[tuple[str, Point]]) -> None:
+def _check_reachable(r: _Reader, world: World, geometry, places: list[tuple[str, Point]]) -> None:
     """Every route goal in the robot start's free component, on the global planner's grid.
 
     Otherwise the env's planner fails at that trial's reset (deep inside a run); here the file
     is named instead. Judged on the prior map plus the unmapped obstacles, like the clearance.
     """
-    geometry = static_geometry(world, include_unmapped=True)
     ok = reachable(geometry, world.extent, places[0][1], np.array([p for _, p in places[1:]]))
     for (path, p), good in zip(places[1:], ok, strict=True):
         if not good:
             raise r.fail(path, "cannot be reached from robot_start (walled off)", list(p))
-
-
-def reachable(geometry, extent: Extent, start: Point, points: np.ndarray) -> np.ndarray:
-    """Whether the robot can drive from `start` to each point (N, 2) among the static shapes."""
-    grid = OccupancyGrid.from_geometry(geometry, extent, REACH_RESOLUTION)
-    free = ~grid.inflated(ROBOT_RADIUS)
-    labels, _ = ndimage.label(free)
-    # The planner snaps a point that the grid's one-cell rounding puts just inside the
-    # inflation to the nearest free cell; do the same before comparing components.
-    dist, nearest = ndimage.distance_transform_edt(~free, return_indices=True)
-    cells = grid.to_cell(np.vstack([np.reshape(start, (1, 2)), np.reshape(points, (-1, 2))]))
-    rows, cols = cells[:, 0], cells[:, 1]
-    label = labels[nearest[0, rows, cols], nearest[1, rows, cols]]
-    label = np.where(dist[rows, cols] * grid.resolution <= _SNAP, label, 0)
-    return (label[1:] != 0) & (label[1:] == label[0])
