@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from concurrent.futures import ProcessPoolExecutor
 
@@ -132,6 +133,33 @@ def summarise(kind: str, rows: list[dict], args) -> dict:
     return summary
 
 
+# What decides a leg's outcome; a stored leg is reused only where all of these match.
+LEG_SETTINGS = ("seed", "world", "peds", "samples", "iterations", "robot_motion", "every",
+                "max_pedestrians", "priest_samples", "priest_iterations")  # fmt: skip
+
+
+def leg_settings(args) -> dict:
+    return {k: getattr(args, k) for k in LEG_SETTINGS}
+
+
+def stored_legs(path: str | None, settings: dict, kinds: list[str], legs: int) -> list[dict]:
+    """The legs of `path` (a --jsonl file) run with `settings`, of `kinds`, numbered < `legs`."""
+    if not path or not os.path.exists(path):
+        return []
+    rows = {}
+    with open(path) as f:
+        for n, line in enumerate(f, 1):
+            if not line.strip():
+                continue
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError as e:
+                raise SystemExit(f"{path}, line {n}: not a JSON record ({e.msg})") from None
+            if row.get("settings") == settings and row["planner"] in kinds and row["leg"] < legs:
+                rows[(row["planner"], row["leg"])] = row
+    return list(rows.values())
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--legs", type=int, default=60)
@@ -148,7 +176,12 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--priest-iterations", type=int, default=12)
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--prediction-error", action="store_true")
-    p.add_argument("--jsonl", default=None, help="append each finished leg's record here")
+    p.add_argument(
+        "--jsonl",
+        default=None,
+        help="append each finished leg's record here; legs already in it (same settings) are"
+        " not run again, so an interrupted measurement resumes",
+    )
     p.add_argument(
         "--from-jsonl",
         default=None,
@@ -171,11 +204,18 @@ def main(argv: list[str] | None = None) -> None:
         rows = [r for r in rows if r["leg"] in done and r["planner"] in kinds]
         args.legs_used = sorted(done)
     else:
+        settings = leg_settings(args)
+        rows = stored_legs(args.jsonl, settings, kinds, args.legs)
+        done = {(r["planner"], r["leg"]) for r in rows}
+        jobs = [job for job in jobs if job not in done]
+        if done:
+            print(f"{len(done)} leg(s) read from {args.jsonl}, {len(jobs)} to run", flush=True)
         log = open(args.jsonl, "a") if args.jsonl else None  # noqa: SIM115 - one line per leg
         with ProcessPoolExecutor(max(args.workers, 1)) as pool:
             for row in pool.map(
                 run_leg, [k for k, _ in jobs], [leg for _, leg in jobs], [args] * len(jobs)
             ):
+                row["settings"] = settings
                 rows.append(row)
                 print(f"leg {row['leg']:3d} {row['planner']:>7}: {row['outcome']}", flush=True)
                 if log:
