@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import math
 import os
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -23,6 +24,13 @@ from crowdnav_bench.world.loader import load_world
 from crowdnav_bench.world.schema import Pose, World
 
 PED_SPEED_BOUND = 5.0  # m/s; observed velocities are clipped to this (contacts can exceed v0)
+
+# The entries of the info of `CrowdNavEnv.step` and `reset`, in the order `_info` builds them.
+INFO_KEYS: tuple[str, ...] = (
+    "outcome", "time", "trial_time", "time_limit", "pose", "goal_world", "distance_to_goal",
+    "min_pedestrian_distance", "pedestrian_collision", "static_collision", "contacts",
+    "trial_pedestrian_contacts",
+)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -103,6 +111,19 @@ class CrowdNavEnv(gym.Env):
     step (time, place, speeds, bearing, cause); ``info["trial_pedestrian_contacts"]`` counts the
     pedestrian-caused ones of the trial so far.
 
+    ## Info
+    ``step`` and ``reset`` return the entries named in `INFO_KEYS`: ``outcome`` (None while the
+    trial runs), ``time`` (simulation clock), ``trial_time``, ``time_limit``, ``pose`` (world x,
+    y, yaw), ``goal_world``, ``distance_to_goal``, ``min_pedestrian_distance`` (disc gap to the
+    nearest person), ``pedestrian_collision``, ``static_collision``, ``contacts`` and
+    ``trial_pedestrian_contacts``. The evaluation protocol, the recorder and the DRL-VO reward
+    read several of them, so the default is all. ``info_keys`` narrows the dict to the named
+    entries, in `INFO_KEYS` order; it changes nothing else the env returns. It is meant for
+    vectorised RL training, where ``gym.make_vec(..., vectorization_mode="async")`` pickles
+    every worker's info each step and merges it key by key in the parent process:
+    ``info_keys=("outcome",)`` keeps what a success rate needs and cuts that parent work
+    (README, Speed).
+
     ## Arguments
     * ``world``: built-in name (lobby, cumberland, freiburg, autolab, square, hospital), the
       path of a world file, or the path of a PEDSIM scenario (``.xml``, docs/worlds.md).
@@ -117,6 +138,8 @@ class CrowdNavEnv(gym.Env):
       ``min_goal_distance`` / ``max_goal_distance`` for random start/goal pairs;
       ``path_points`` / ``path_spacing``; ``reward``: a `RewardConfig`; ``render_mode``:
       ``"rgb_array"`` or None.
+    * ``info_keys``: the info entries to return (see Info), e.g. ``("outcome",)`` or ``()``;
+      None (default) returns all of them. An unknown key raises ``ValueError``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -137,8 +160,10 @@ class CrowdNavEnv(gym.Env):
         path_spacing: float = 0.25,
         reward: RewardConfig | None = None,
         render_mode: str | None = None,
+        info_keys: Iterable[str] | None = None,
     ):
         cfg = _sim_config(sim_config, control_period)
+        self.info_keys = _info_keys(info_keys)
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         if int(num_pedestrians) != num_pedestrians or num_pedestrians < 0:
@@ -341,7 +366,7 @@ class CrowdNavEnv(gym.Env):
 
     def _info(self, outcome: str | None, events=None) -> dict[str, Any]:
         robot = self.sim.robot
-        return {
+        info = {
             "outcome": outcome,
             "time": self.sim.time,
             "trial_time": self.trial_time,
@@ -355,6 +380,9 @@ class CrowdNavEnv(gym.Env):
             "contacts": [c.to_dict() for c in events.contacts] if events else [],
             "trial_pedestrian_contacts": self.trial_contacts,
         }
+        if self.info_keys is INFO_KEYS:
+            return info
+        return {key: info[key] for key in self.info_keys}  # built whole: a few us, worker-side
 
     @property
     def global_path(self) -> np.ndarray:
@@ -390,6 +418,19 @@ def _as_pose(value, name: str) -> Pose:
     if arr.shape not in ((2,), (3,)) or not np.all(np.isfinite(arr)):
         raise ValueError(f"reset option {name!r} must be (x, y) or (x, y, yaw), got {value!r}")
     return Pose(float(arr[0]), float(arr[1]), float(arr[2]) if len(arr) == 3 else 0.0)
+
+
+def _info_keys(keys: Iterable[str] | None) -> tuple[str, ...]:
+    if keys is None:
+        return INFO_KEYS
+    if isinstance(keys, str):
+        keys = (keys,)  # a single name, not its letters
+    wanted = set(keys)
+    unknown = sorted(wanted - set(INFO_KEYS))
+    if unknown:
+        raise ValueError(f"unknown info key(s) {unknown}; known: {', '.join(INFO_KEYS)}")
+    chosen = tuple(key for key in INFO_KEYS if key in wanted)
+    return INFO_KEYS if chosen == INFO_KEYS else chosen
 
 
 def _sim_config(sim_config: SimConfig | dict | None, control_period: float | None) -> SimConfig:
