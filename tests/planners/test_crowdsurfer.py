@@ -255,6 +255,10 @@ def test_collection_summary_and_resume(tiny_data):
     stamp = (out / "shard_00000.npz").stat().st_mtime_ns
     assert collect.collect(replace(TINY, out=str(out))) == summary  # finished shards are kept
     assert (out / "shard_00000.npz").stat().st_mtime_ns == stamp
+    with pytest.raises(SystemExit, match=r"expert: 'priest' there, 'oracle' now"):
+        collect.collect(replace(TINY, out=str(out), expert="oracle"))  # would mix two experts
+    again = collect.collect(replace(TINY, out=str(out), workers=1))  # a run-only setting
+    assert again["samples"] == summary["samples"] and again["shards"] == summary["shards"]
 
 
 def test_preprocessing_identical_in_collection_and_planner(tiny_data, tmp_path):

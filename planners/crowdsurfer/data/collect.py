@@ -264,11 +264,34 @@ def summarise(out: Path, settings: CollectSettings) -> dict:
     return summary
 
 
+# Settings that do not change what a shard holds: a resume may differ in these.
+RUN_ONLY = ("workers",)
+
+
+def check_settings(out: Path, settings: CollectSettings) -> None:
+    """Record the settings in ``out/settings.json``, or refuse to add shards to a directory
+    collected with other settings (a resume skips finished shards, which would then mix data
+    from two experts or worlds), naming the fields that differ."""
+    path = out / "settings.json"
+    mine = {k: v for k, v in asdict(settings).items() if k not in RUN_ONLY}
+    if not path.exists():
+        if any(out.glob("shard_*.npz")):
+            raise SystemExit(f"{out}: holds shards but no settings.json; collect into a new --out")
+        path.write_text(json.dumps(mine, indent=2) + "\n")
+        return
+    stored = json.loads(path.read_text())
+    differ = sorted(k for k in mine.keys() | stored.keys() if mine.get(k) != stored.get(k))
+    if differ:
+        detail = ", ".join(f"{k}: {stored.get(k)!r} there, {mine.get(k)!r} now" for k in differ)
+        raise SystemExit(f"{path}: collected with other settings ({detail}); use a new --out")
+
+
 def collect(settings: CollectSettings) -> dict:
     from tqdm import tqdm
 
     out = Path(settings.out)
     out.mkdir(parents=True, exist_ok=True)
+    check_settings(out, settings)
     total = settings.shards + settings.obstacle_shards + settings.sparse_shards
     todo = [i for i in range(total) if not (out / f"shard_{i:05d}.npz").exists()]
     if todo:
