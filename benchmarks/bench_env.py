@@ -11,7 +11,7 @@ The reset time is the median of random-pair resets (``env.reset()``: new start, 
 and global plan) at 55 pedestrians.
 
 With ``--old-rev`` the older revision is installed beside this working tree (as
-bench_planner_ab.py does) and both run in child processes, old and new alternating for
+ab_sites.py does) and both run in child processes, old and new alternating for
 ``--rounds`` rounds; the medians and the ratio new / old are printed. On a loaded machine only the
 ratio means much.
 """
@@ -176,7 +176,7 @@ def main() -> None:
         report(args, [measure(args.world, args.steps, sizes, args.resets)], None)
         return
     sys.path.insert(0, str(HERE))
-    from bench_planner_ab import install_old, install_tree
+    from ab_sites import install_old, install_tree
 
     sites = {"old": install_old(args.old_rev), "new": install_tree()}
     runs: dict[str, list[dict]] = {"old": [], "new": []}

@@ -2,9 +2,9 @@
 
     python benchmarks/bench_planner_ab.py --old-rev c98a78b [--rounds 3] [--steps 40]
 
-The older revision is checked out (git worktree) and installed into a folder of its own under
-the system temp dir, once. Each round then runs one child process per code version, old and new
-in alternating order, and each child times `act` on the same scenes (bench_priest.py's corridor
+The older revision is exported (git archive, ab_sites.py) and installed into a folder of its own
+under the system temp dir, once. Each round then runs one child process per code version, old and
+new in alternating order, and each child times `act` on the same scenes (bench_priest.py's corridor
 with 100 static points and 10 pedestrians), one thread, after untimed warm-up steps. Medians
 over the rounds, and the ratio new / old, are printed: on a loaded machine only the ratio means
 much. Planners: PRIEST at 50 x 2 and 110 x 12, CrowdSurfer, DRL-VO.
@@ -29,6 +29,9 @@ import numpy as np  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
+sys.path.insert(0, str(HERE))
+from ab_sites import install_old  # noqa: E402
+
 CASES = ("priest 50x2", "priest 110x12", "crowdsurfer", "drl_vo")
 
 
@@ -64,30 +67,6 @@ def child(steps: int) -> None:
                 times.append(time.perf_counter() - t0)
         medians[case] = 1e3 * float(np.median(times))
     print(json.dumps(medians))
-
-
-def install_old(rev: str) -> Path:
-    """``rev`` installed (no dependencies) into a folder of its own; reused when present."""
-    base = Path(tempfile.gettempdir()) / f"crowdnav_ab_{rev}"
-    site = base / "site"
-    if (site / "crowdnav_bench").exists():
-        return site
-    src = base / "src"
-    if not src.exists():
-        subprocess.run(["git", "-C", str(REPO), "worktree", "add", "-f", str(src), rev],
-                       check=True, capture_output=True)  # fmt: skip
-    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--target",
-                    str(site), str(src)], check=True)  # fmt: skip
-    return site
-
-
-def install_tree(name: str = "crowdnav_ab_worktree") -> Path:
-    """This working tree (uncommitted changes included) installed, no dependencies, into a
-    folder of its own under the temp dir, afresh each call: the venv's copy may be older."""
-    site = Path(tempfile.gettempdir()) / name
-    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--upgrade",
-                    "--target", str(site), str(REPO)], check=True, capture_output=True)  # fmt: skip
-    return site
 
 
 def run_child(steps: int, site: Path | None) -> dict[str, float]:

@@ -3,7 +3,7 @@
     python benchmarks/check_identity.py --old-rev HEAD [--steps 600] [--sizes 35,55,150]
 
 Runs the same seeded episodes on this checkout and on ``--old-rev`` (installed beside it, as
-bench_planner_ab.py does) in child processes and compares, per world and crowd size, SHA-256
+ab_sites.py does) in child processes and compares, per world and crowd size, SHA-256
 digests of every step's pedestrian positions and velocities, robot pose, the full observation
 dict (lidar included), reward, flags and info. Random-pair resets (``env.reset()`` without
 options) every ``--reset-every`` steps, so crowd spawning, start/goal sampling and the global plan
@@ -120,7 +120,7 @@ def main() -> int:
         child(args)
         return 0
     sys.path.insert(0, str(HERE))
-    from bench_planner_ab import install_old, install_tree
+    from ab_sites import install_old, install_tree
 
     if args.old_site:
         site = Path(args.old_site)
