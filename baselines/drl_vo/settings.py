@@ -21,7 +21,11 @@ class TrainSettings:
     control_period: float = 0.05  # DRL-VO's 20 Hz
     min_goal_distance: float = 4.0
     max_goal_distance: float = 15.0
-    time_limit: float = 45.0  # s per training episode (the evaluator's limits are longer)
+    # s per training episode; None: the evaluator's rule, 60 s + 3 x global-path length / v_max
+    time_limit: float | None = 45.0
+    # Share of episodes driven without the global plan (the straight line, as in the
+    # evaluator's no-plan cells), drawn per episode (training_env.PlanMix).
+    no_plan_fraction: float = 0.0
     goal_tolerance: float = 0.5  # the evaluator's
     fresh_crowd_every: int = 10  # episodes; the others keep the running crowd (1 = never)
     # The crowd's reaction to the robot (SimConfig crowd.robot_reaction), pinned to the
@@ -78,6 +82,11 @@ class TrainSettings:
     validate_every: int = 60_000
     validate_episodes: int = 50
     validation_seed: int = 5000  # first reset of the validation chain (--validate too)
+    # The validation chain's crowd (None: the training crowd). Where pure pursuit is at the
+    # ceiling (attentive, 35 people) validation cannot tell candidates apart; "pedsim" or 55
+    # people can (scripts/drl_vo_gap.py).
+    validation_reaction: str | None = None
+    validation_peds: int | None = None
     curve_window: int = 100  # episodes in the rolling success rate
     # One thread: on a shared 2-core machine a second OpenMP thread mostly spin-waits for a busy
     # core (measured: an update batch took 4x the CPU time and 7x the wall time with two).
@@ -93,10 +102,14 @@ class TrainSettings:
             raise ValueError("n_steps * num_envs must be a positive multiple of batch_size")
         if self.network not in ("light", "paper"):
             raise ValueError(f"network must be 'light' or 'paper', got {self.network!r}")
-        if self.robot_reaction not in REACTIONS:
-            raise ValueError(
-                f"robot_reaction must be one of {', '.join(REACTIONS)}, got {self.robot_reaction!r}"
-            )
+        if not 0.0 <= self.no_plan_fraction <= 1.0:
+            raise ValueError(f"no_plan_fraction must be in [0, 1], got {self.no_plan_fraction!r}")
+        for name, allowed in (("robot_reaction", REACTIONS),
+                              ("validation_reaction", (None, *REACTIONS))):  # fmt: skip
+            if getattr(self, name) not in allowed:
+                raise ValueError(
+                    f"{name} must be one of {', '.join(REACTIONS)}, got {getattr(self, name)!r}"
+                )
         if self.warm_start not in WARM_STARTS:
             raise ValueError(f"warm_start must be one of {WARM_STARTS}, got {self.warm_start!r}")
         if self.warm_start == "weights" and not self.warm_start_weights:

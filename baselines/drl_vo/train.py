@@ -274,7 +274,8 @@ def validate(weights: list[str], episodes: int, s: TrainSettings | None = None) 
     The rolling training success is measured with sampled actions over a window that spans
     several policy versions, so the shipped weights are chosen with this instead: for every
     file the same chain of ``episodes`` trials (training settings, running crowd, first reset
-    seeded with ``s.validation_seed``, 5000 by default). An entry that is not a ``.pt`` file is
+    seeded with ``s.validation_seed``, 5000 by default; the crowd of ``s.validation_reaction``
+    and ``s.validation_peds`` where they are set). An entry that is not a ``.pt`` file is
     taken as a registered planner's name (e.g. ``pure_pursuit``), for reference figures.
     """
     from crowdnav_bench.planning import make_planner
@@ -284,7 +285,7 @@ def validate(weights: list[str], episodes: int, s: TrainSettings | None = None) 
     s = s or TrainSettings()
     results = {}
     for path in weights:
-        env = make_raw_env(s)
+        env = make_raw_env(s, s.validation_reaction, s.validation_peds)
         planner = DrlVoPlanner(weights=path) if path.endswith(".pt") else make_planner(path)
         outcomes = []
         for i in range(episodes):

@@ -57,18 +57,38 @@ class ContinuingCrowd(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
-def make_raw_env(s: TrainSettings) -> DrlVoReward:
-    """The env with DRL-VO's reward, raw observations and physical actions."""
+class PlanMix(gym.Wrapper):
+    """A share `no_plan_fraction` of the episodes without the global plan (the straight
+    start-goal line, the evaluator's no-plan mode), drawn episode by episode from a generator
+    seeded at the env's first seeded reset, so a seeded run is reproducible."""
+
+    def __init__(self, env: gym.Env, no_plan_fraction: float):
+        super().__init__(env)
+        self.no_plan_fraction = float(no_plan_fraction)
+        self._rng = np.random.default_rng(0)
+
+    def reset(self, *, seed=None, options=None):
+        if seed is not None:
+            self._rng = np.random.default_rng([int(seed), 0x706C616E])  # "plan"
+        self.env.unwrapped.global_plan = bool(self._rng.random() >= self.no_plan_fraction)
+        return self.env.reset(seed=seed, options=options)
+
+
+def make_raw_env(s: TrainSettings, reaction: str | None = None, peds: int | None = None):
+    """The env with DRL-VO's reward, raw observations and physical actions (`reaction` and
+    `peds` override the settings' crowd, for validation)."""
     env = CrowdNavEnv(
         s.world,
-        num_pedestrians=s.num_pedestrians,
+        num_pedestrians=s.num_pedestrians if peds is None else peds,
         control_period=s.control_period,
         min_goal_distance=s.min_goal_distance,
         max_goal_distance=s.max_goal_distance,
         time_limit=s.time_limit,
         goal_tolerance=s.goal_tolerance,
-        sim_config={"crowd": {"robot_reaction": s.robot_reaction}},
+        sim_config={"crowd": {"robot_reaction": reaction or s.robot_reaction}},
     )
+    if s.no_plan_fraction > 0.0:
+        env = PlanMix(env, s.no_plan_fraction)
     if s.fresh_crowd_every > 1:
         env = ContinuingCrowd(env, s.fresh_crowd_every)
     return DrlVoReward(env)

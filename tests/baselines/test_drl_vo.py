@@ -421,6 +421,44 @@ def test_training_env_pins_the_crowd_reaction():
         TrainSettings(robot_reaction="polite")
 
 
+def test_plan_mix_drives_a_seeded_share_of_episodes_on_the_straight_line():
+    """no_plan_fraction: some episodes see the straight start-goal line as their path (the
+    evaluator's no-plan mode), the others the global plan; the draw repeats with the seed."""
+    from crowdnav_bench.baselines.drl_vo.training_env import make_raw_env
+
+    s = TrainSettings(num_pedestrians=0, no_plan_fraction=0.5, fresh_crowd_every=1,
+                      min_goal_distance=10.0, max_goal_distance=20.0, time_limit=None)  # fmt: skip
+    runs = []
+    for _ in range(2):
+        env = make_raw_env(s)
+        plans = []
+        for episode in range(12):
+            env.reset(seed=3) if episode == 0 else env.reset()
+            base = env.unwrapped
+            path = base.global_path
+            (ax, ay), rel = path[-1] - path[0], path - path[0]
+            straight = np.allclose(ax * rel[:, 1] - ay * rel[:, 0], 0.0, atol=1e-9)
+            assert base.global_plan or straight  # without the plan: the straight line
+            assert base.time_limit > 60.0  # the evaluator's rule, from the path length
+            plans.append(base.global_plan)
+        runs.append(plans)
+    assert runs[0] == runs[1] and 0 < sum(runs[0]) < 12
+    with pytest.raises(ValueError, match="no_plan_fraction"):
+        TrainSettings(no_plan_fraction=1.5)
+    with pytest.raises(ValueError, match="validation_reaction"):
+        TrainSettings(validation_reaction="polite")
+
+
+def test_validation_crowd_can_differ_from_the_training_crowd():
+    from crowdnav_bench.baselines.drl_vo.training_env import make_raw_env
+
+    s = TrainSettings(num_pedestrians=3, validation_reaction="pedsim", validation_peds=5)
+    env = make_raw_env(s, s.validation_reaction, s.validation_peds)
+    assert env.unwrapped.cfg.crowd.robot_reaction == "pedsim"
+    assert env.unwrapped.num_pedestrians == 5
+    assert make_raw_env(s).unwrapped.num_pedestrians == 3
+
+
 def test_training_modules_do_not_import_the_training_script():
     """checkpoint, imitation and training_env read their settings from settings.py and never
     import train.py (which imports them), not even lazily or for type checking."""
