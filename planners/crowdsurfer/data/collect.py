@@ -6,7 +6,8 @@ The expert is PRIEST with a large budget, the global plan and the simulator's gr
 pedestrian tracks (positions and velocities, no perception noise); with ``--expert oracle`` it
 is `PriestOracle` (``planners/priest/oracle.py``), which plans against the crowd's simulated
 future instead of a constant-velocity extrapolation (pass its budget, e.g.
-``--expert-samples 240 --expert-iterations 16``). It drives the robot in Lobby
+``--expert-samples 160 --expert-iterations 12 --expert-every 5``: one rollout of the crowd
+serves 5 planning steps). It drives the robot in Lobby
 with 35 pedestrians between random start/goal pairs, trial after trial through a running crowd.
 Every control step's observation goes through CrowdSurfer's `FeatureBuilder`; a sample pairs the
 features at time t with the trajectory the robot *actually drove* over the next 5 s, in the robot
@@ -65,6 +66,7 @@ class CollectSettings:
     expert: str = "priest"  # or "oracle": PriestOracle, the crowd's simulated future (privileged)
     expert_samples: int = 160
     expert_iterations: int = 12
+    expert_every: int = 1  # oracle: planning steps served by one rollout of the crowd
     control_period: float = 0.1
 
 
@@ -156,7 +158,7 @@ def make_expert(cfg: CollectSettings, env=None):
 
         if env is None:
             raise ValueError("the oracle expert needs the env it drives in")
-        return PriestOracle(env=env, **budget)
+        return PriestOracle(env=env, every=cfg.expert_every, **budget)
     if cfg.expert != "priest":
         raise ValueError(f"expert must be 'priest' or 'oracle', got {cfg.expert!r}")
     from crowdnav_bench.planners.priest import PriestPlanner
