@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from dataclasses import replace
@@ -257,7 +258,9 @@ def test_collection_summary_and_resume(tiny_data):
     assert (out / "shard_00000.npz").stat().st_mtime_ns == stamp
     with pytest.raises(SystemExit, match=r"expert: 'priest' there, 'oracle' now"):
         collect.collect(replace(TINY, out=str(out), expert="oracle"))  # would mix two experts
-    again = collect.collect(replace(TINY, out=str(out), workers=1))  # a run-only setting
+    moved = out.parent / f"{out.name}_moved"  # run-only settings: workers, the directory
+    shutil.copytree(out, moved)
+    again = collect.collect(replace(TINY, out=str(moved), workers=1))
     assert again["samples"] == summary["samples"] and again["shards"] == summary["shards"]
 
 

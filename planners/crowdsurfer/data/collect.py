@@ -267,7 +267,7 @@ def summarise(out: Path, settings: CollectSettings) -> dict:
 
 
 # Settings that do not change what a shard holds: a resume may differ in these.
-RUN_ONLY = ("workers",)
+RUN_ONLY = ("workers", "out")
 
 
 def check_settings(out: Path, settings: CollectSettings) -> None:
@@ -281,7 +281,7 @@ def check_settings(out: Path, settings: CollectSettings) -> None:
             raise SystemExit(f"{out}: holds shards but no settings.json; collect into a new --out")
         path.write_text(json.dumps(mine, indent=2) + "\n")
         return
-    stored = json.loads(path.read_text())
+    stored = {k: v for k, v in json.loads(path.read_text()).items() if k not in RUN_ONLY}
     differ = sorted(k for k in mine.keys() | stored.keys() if mine.get(k) != stored.get(k))
     if differ:
         detail = ", ".join(f"{k}: {stored.get(k)!r} there, {mine.get(k)!r} now" for k in differ)
