@@ -2,6 +2,7 @@
 
     python benchmarks/bench_vec.py [--envs 1,2] [--steps 2000] [--peds 35] [--id CrowdNav-Lobby-v1]
         [--rounds 3] [--configs default,lean] [--no-copy] [--lean-info] [--predrawn]
+        [--envs-per-worker K]
 
 Random actions, autoreset, as in RL training. "one process" is a plain env stepped in this
 process (resets included); "async N" is `gym.make_vec(id, num_envs=N, vectorization_mode="async")`
@@ -30,6 +31,12 @@ Each configuration is '+'-joined options (``default`` has none; ``lean`` is all 
 default,<the given ones>``. All configurations and N are measured in turn in every one of
 ``--rounds`` rounds (one-process runs too), and each figure is the median over the rounds, so
 on a loaded machine a drift in load hits every row alike.
+
+``--envs-per-worker K`` (K > 1) adds, for every N and configuration, a row "batched N×K":
+`crowdnav_bench.envs.batched_vector.BatchedAsyncVectorEnv` with N worker processes of K envs
+each (N·K envs, one message per worker per vector step), measured the same way; its efficiency
+is its rate over N times the one-process rate (N processes on N cores), and its parent CPU is
+per vector step of N·K env steps. K = 1 (the default) prints what it printed before.
 """
 
 from __future__ import annotations
@@ -46,6 +53,7 @@ import time  # noqa: E402
 import gymnasium as gym  # noqa: E402
 
 import crowdnav_bench  # noqa: E402, F401  (registers the env ids)
+from crowdnav_bench.envs.batched_vector import make_batched_vec  # noqa: E402
 
 OPTIONS = ("no-copy", "lean-info", "predrawn")
 LEAN_INFO_KEYS = ("outcome",)
@@ -91,12 +99,18 @@ def one_process(env_id: str, peds: int, steps: int, opts, seed: int = 0):
     return steps / wall, 1e3 * cpu / steps
 
 
-def vectorised(env_id: str, peds: int, n: int, steps: int, opts, seed: int = 0):
-    """(env steps/s over the N envs, parent CPU ms per vector step) of make_vec async."""
-    envs = gym.make_vec(
-        env_id, num_envs=n, vectorization_mode="async",
-        vector_kwargs={"copy": "no-copy" not in opts}, **env_kwargs(peds, opts),
-    )  # fmt: skip
+def vectorised(env_id: str, peds: int, n: int, steps: int, opts, seed: int = 0, k: int = 0):
+    """(env steps/s over the envs, parent CPU ms per vector step) of make_vec async, or with
+    k > 0 of N batched workers of k envs each."""
+    vector_kwargs = {"copy": "no-copy" not in opts}
+    if k:
+        envs = make_batched_vec(env_id, n * k, k, vector_kwargs, **env_kwargs(peds, opts))
+        n = n * k
+    else:
+        envs = gym.make_vec(
+            env_id, num_envs=n, vectorization_mode="async",
+            vector_kwargs=vector_kwargs, **env_kwargs(peds, opts),
+        )  # fmt: skip
     envs.action_space.seed(seed)
     envs.reset(seed=seed)
     for _ in range(WARMUP):
@@ -120,6 +134,8 @@ def main() -> None:
     p.add_argument("--peds", type=int, default=35)
     p.add_argument("--rounds", type=int, default=3)
     p.add_argument("--configs", help="comma-separated configurations (default: default,lean)")
+    p.add_argument("--envs-per-worker", type=int, default=1, metavar="K",
+                   help="K > 1: also rows 'batched N×K' (N workers of K envs each)")  # fmt: skip
     for opt in OPTIONS:
         p.add_argument(f"--{opt}", action="store_true", help=f"shorthand: default,{opt}[+...]")
     args = p.parse_args()
@@ -129,11 +145,15 @@ def main() -> None:
     names = args.configs.split(",") if args.configs else ["default", "+".join(flagged) or "lean"]
     configs = {name: parse_config(name) for name in names}
     ns = [int(v) for v in args.envs.split(",")]
+    k = args.envs_per_worker
+    if k < 1:
+        p.error("--envs-per-worker must be >= 1")
     # one-process runs depend only on the env settings and the action source, not on the copy
     solo_key = {name: opts - {"no-copy"} for name, opts in configs.items()}
     solos = list(dict.fromkeys(solo_key.values()))
     solo = {key: [] for key in solos}
     vec = {(name, n): [] for name in configs for n in ns}
+    batched = {(name, n): [] for name in configs for n in ns} if k > 1 else {}
     load0 = os.getloadavg()[0]
     for _ in range(args.rounds):
         for key in solos:
@@ -141,6 +161,10 @@ def main() -> None:
         for name, opts in configs.items():
             for n in ns:
                 vec[name, n].append(vectorised(args.id, args.peds, n, args.steps, opts))
+                if batched:
+                    batched[name, n].append(
+                        vectorised(args.id, args.peds, n, args.steps, opts, k=k)
+                    )
     load1 = os.getloadavg()[0]
 
     def med(runs, i):
@@ -159,6 +183,12 @@ def main() -> None:
             rate, cpu = med(vec[name, n], 0), med(vec[name, n], 1)
             eff = rate / (n * base)
             print(f"  {name:{width}s}  async {n:<2d}     {rate:6.0f} env steps/s   "
+                  f"efficiency {eff:4.2f}   parent CPU {cpu:5.3f} ms/vector step")  # fmt: skip
+        for n in ns if batched else ():
+            rate, cpu = med(batched[name, n], 0), med(batched[name, n], 1)
+            eff = rate / (n * base)
+            label = f"batched {n}×{k}"
+            print(f"  {name:{width}s}  {label:12s} {rate:6.0f} env steps/s   "
                   f"efficiency {eff:4.2f}   parent CPU {cpu:5.3f} ms/vector step")  # fmt: skip
 
 
