@@ -229,17 +229,9 @@ def median(runs: list[dict], keys: tuple[str, ...]) -> float | None:
     return float(np.median(values)) if values else None
 
 
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
 def report(args, runs: dict[str, dict[str, list[dict]]], load0, load1, began: float) -> None:
+    from crowdnav_bench.eval.platform import fingerprint
+
     rows: list[tuple[str, str, tuple[str, ...], str]] = []  # label, section, keys, format
     if "planners" in runs:
         for name, label in PLANNERS.items():
@@ -261,7 +253,8 @@ def report(args, runs: dict[str, dict[str, list[dict]]], load0, load1, began: fl
             rows.append((f"  {label} variant, wall s", "sweep", ("variants", label), "{:.1f}"))
 
     print()
-    print(f"machine: {os.cpu_count()} CPUs ({cpu_model()}), Python {platform.python_version()}; "
+    cpu = fingerprint()["cpu"]
+    print(f"machine: {os.cpu_count()} CPUs ({cpu}), Python {platform.python_version()}; "
           f"load average (1, 5, 15 min) {fmt_load(load0)} at start, {fmt_load(load1)} at end; "
           f"{(time.perf_counter() - began) / 60:.1f} min in all")  # fmt: skip
     print(f"old = {args.old_rev}, new = this working tree; child processes, old and new "

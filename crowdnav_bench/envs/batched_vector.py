@@ -19,7 +19,7 @@ Semantics:
     ``copy=False``. ``tests/envs/test_batched_vector.py`` checks observations, rewards, flags
     and the ``outcome`` info bit for bit against ``gym.make_vec(..., "async")``.
 
-Processes:
+Processes (the worker loop is `batched_worker.run_worker`):
     The multiprocessing context is gymnasium's: ``context=None`` is the platform default
     (``fork`` on Linux with Python 3.11), as ``AsyncVectorEnv`` uses; ``"spawn"`` and
     ``"forkserver"`` work too (the env factories travel cloudpickled; spawned children inherit
@@ -41,9 +41,7 @@ Closing:
 from __future__ import annotations
 
 import multiprocessing
-import sys
 import time
-import traceback
 from collections.abc import Callable, Sequence
 from copy import deepcopy
 from typing import Any
@@ -60,9 +58,10 @@ from gymnasium.vector.utils import (
     create_shared_memory,
     iterate,
     read_from_shared_memory,
-    write_to_shared_memory,
 )
 from gymnasium.vector.vector_env import AutoresetMode, VectorEnv
+
+from .batched_worker import run_worker
 
 __all__ = ["BatchedAsyncVectorEnv", "make_batched_vec"]
 
@@ -115,7 +114,7 @@ class BatchedAsyncVectorEnv(VectorEnv):
             for w, sl in enumerate(self.slices):
                 parent_pipe, child_pipe = ctx.Pipe()
                 process = ctx.Process(
-                    target=_batched_worker,
+                    target=run_worker,
                     name=f"Worker<{type(self).__name__}>-{w}",
                     args=(
                         w,
@@ -383,108 +382,6 @@ class BatchedAsyncVectorEnv(VectorEnv):
         if trace:
             exc.add_note(f"traceback in {where}:\n{trace}")
         raise exc
-
-
-def _batched_worker(
-    worker_index: int,
-    indices: list[int],
-    env_fns: list[CloudpickleWrapper],
-    pipe,
-    parent_pipe,
-    shared_memory,
-    autoreset_mode: AutoresetMode,
-) -> None:
-    """Hosts the envs `indices`; answers each command with one message ``(result, success)``."""
-    parent_pipe.close()
-    envs: list[Env] = []
-    current: int | None = indices[0]
-    try:
-        for index, fn in zip(indices, env_fns, strict=True):
-            current = index
-            envs.append(fn())
-        space = envs[0].observation_space
-        autoreset = [False] * len(envs)
-        while True:
-            command, data = pipe.recv()
-            if command == "step":
-                rewards, terms, truncs, infos = [], [], [], []
-                for j, (env, action) in enumerate(zip(envs, data, strict=True)):
-                    current = indices[j]
-                    if autoreset_mode == AutoresetMode.NEXT_STEP:
-                        if autoreset[j]:
-                            obs, info = env.reset()
-                            reward, terminated, truncated = 0, False, False
-                        else:
-                            obs, reward, terminated, truncated, info = env.step(action)
-                        autoreset[j] = terminated or truncated
-                    elif autoreset_mode == AutoresetMode.SAME_STEP:
-                        obs, reward, terminated, truncated, info = env.step(action)
-                        if terminated or truncated:
-                            reset_obs, reset_info = env.reset()
-                            info = {"final_info": info, "final_obs": obs, **reset_info}
-                            obs = reset_obs
-                    else:
-                        obs, reward, terminated, truncated, info = env.step(action)
-                    write_to_shared_memory(space, indices[j], obs, shared_memory)
-                    rewards.append(reward)
-                    terms.append(terminated)
-                    truncs.append(truncated)
-                    infos.append(info)
-                pipe.send(((rewards, terms, truncs, infos), True))
-            elif command == "reset":
-                infos = []
-                for j, (env, kwargs) in enumerate(zip(envs, data, strict=True)):
-                    current = indices[j]
-                    if kwargs is None:  # reset_mask left this env alone
-                        infos.append({})
-                        continue
-                    seed, options = kwargs
-                    obs, info = env.reset(seed=seed, options=options)
-                    write_to_shared_memory(space, indices[j], obs, shared_memory)
-                    autoreset[j] = False
-                    infos.append(info)
-                pipe.send((infos, True))
-            elif command == "close":
-                pipe.send((None, True))
-                break
-            elif command == "_call":
-                name, args, kwargs = data
-                if name in ("reset", "step", "close", "_setattr", "_check_spaces"):
-                    raise ValueError(
-                        f"Trying to call function `{name}` with `call`, use `{name}` directly."
-                    )
-                out = []
-                for j, env in enumerate(envs):
-                    current = indices[j]
-                    attr = env.get_wrapper_attr(name)
-                    out.append(attr(*args, **kwargs) if callable(attr) else attr)
-                pipe.send((out, True))
-            elif command == "_setattr":
-                name, values = data
-                for j, (env, value) in enumerate(zip(envs, values, strict=True)):
-                    current = indices[j]
-                    env.set_wrapper_attr(name, value)
-                pipe.send((None, True))
-            elif command == "_check_spaces":
-                obs_space, action_space = data
-                current = None
-                same = all(
-                    env.observation_space == obs_space and env.action_space == action_space
-                    for env in envs
-                )
-                pipe.send((same, True))
-            else:
-                raise RuntimeError(f"Received unknown command `{command}`.")
-    except (KeyboardInterrupt, Exception):
-        exctype, value, _ = sys.exc_info()
-        error = (current, worker_index, exctype, str(value), traceback.format_exc())
-        try:
-            pipe.send((error, False))
-        except Exception:  # noqa: BLE001 - e.g. an exception class that does not pickle
-            pipe.send(((current, worker_index, RuntimeError, str(value), error[4]), False))
-    finally:
-        for env in envs:
-            env.close()
 
 
 def make_batched_vec(

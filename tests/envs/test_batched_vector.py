@@ -7,6 +7,7 @@ import multiprocessing
 import gymnasium as gym
 import numpy as np
 import pytest
+from identical import same
 
 import crowdnav_bench  # noqa: F401 - registers the env ids
 from crowdnav_bench.envs.batched_vector import BatchedAsyncVectorEnv, make_batched_vec
@@ -15,18 +16,6 @@ ENV_ID = "CrowdNav-Lobby-v1"
 # short trips and a short time limit: episodes end (success, collision, timeout) within a few
 # dozen steps, so the 150 steps below cross several autoresets in every env
 KWARGS = dict(num_pedestrians=5, min_goal_distance=1.0, max_goal_distance=2.5, time_limit=4.0)
-
-
-def _same(a, b) -> bool:
-    if isinstance(a, dict):
-        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
-    if isinstance(a, np.ndarray) and a.dtype == object:
-        return b.dtype == object and a.shape == b.shape and _same(a.tolist(), b.tolist())
-    if isinstance(a, np.ndarray):
-        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
-    if isinstance(a, (list, tuple)):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
-    return type(a) is type(b) and (a == b or (a != a and b != b))  # NaN equals NaN here
 
 
 def _rollout(vec, steps: int = 150, seed: int = 7):
@@ -50,10 +39,10 @@ def test_two_workers_of_two_envs_match_gymnasium_async_bit_for_bit():
     outcomes = {o for r in ref[1:] for o in r[4]["outcome"].tolist() if o is not None}
     assert ends >= 8 and len(outcomes) >= 2  # autoresets happened, and of more than one kind
     for r, g in zip(ref, got, strict=True):
-        assert _same(r[:-1], g[:-1])  # observations, rewards, terminations, truncations
-        assert _same(r[-1]["outcome"], g[-1]["outcome"])
-        assert _same(r[-1]["_outcome"], g[-1]["_outcome"])
-        assert _same(r[-1], g[-1])  # and the whole merged info
+        assert same(r[:-1], g[:-1])  # observations, rewards, terminations, truncations
+        assert same(r[-1]["outcome"], g[-1]["outcome"])
+        assert same(r[-1]["_outcome"], g[-1]["_outcome"])
+        assert same(r[-1], g[-1])  # and the whole merged info
 
 
 def test_remainder_worker_and_no_copy_match_too():
@@ -63,10 +52,10 @@ def test_remainder_worker_and_no_copy_match_too():
     rng = np.random.default_rng(7)
     low, high = vec.single_action_space.low, vec.single_action_space.high
     obs, infos = vec.reset(seed=7)
-    assert _same(ref[0][0], obs) and _same(ref[0][1], infos)
+    assert same(ref[0][0], obs) and same(ref[0][1], infos)
     for r in ref[1:]:
         actions = rng.uniform(low, high, size=(3, *low.shape)).astype(low.dtype)
-        assert _same(r, vec.step(actions))
+        assert same(r, vec.step(actions))
     vec.close()
 
 

@@ -3,6 +3,7 @@
 import gymnasium as gym
 import numpy as np
 import pytest
+from identical import same
 
 from crowdnav_bench.envs.crowd_nav_env import INFO_KEYS, CrowdNavEnv
 
@@ -22,27 +23,15 @@ def _rollout(info_keys, steps: int = 150, seed: int = 4):
     return out
 
 
-def _same(a, b) -> bool:
-    if isinstance(a, dict):
-        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
-    if isinstance(a, np.ndarray) and a.dtype == object:
-        return b.dtype == object and a.shape == b.shape and _same(a.tolist(), b.tolist())
-    if isinstance(a, np.ndarray):
-        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
-    if isinstance(a, (list, tuple)):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
-    return type(a) is type(b) and (a == b or (a != a and b != b))  # NaN equals NaN here
-
-
 @pytest.mark.parametrize("keys", [("outcome",), (), ("contacts", "pose")])
 def test_narrow_info_gives_identical_rollouts_and_a_subset_of_the_full_info(keys):
     full, narrow = _rollout(None), _rollout(keys)
     assert len(full) == len(narrow) and len(full) > 152  # the 4 s limit forced resets
     for f, n in zip(full, narrow, strict=True):
-        assert _same(f[:-1], n[:-1])  # observation, reward, flags bit for bit
+        assert same(f[:-1], n[:-1])  # observation, reward, flags bit for bit
         assert list(f[-1]) == list(INFO_KEYS)
         assert list(n[-1]) == [k for k in INFO_KEYS if k in keys]  # in INFO_KEYS order
-        assert _same({k: f[-1][k] for k in n[-1]}, n[-1])
+        assert same({k: f[-1][k] for k in n[-1]}, n[-1])
 
 
 def test_info_keys_accepts_one_name_and_refuses_unknown_ones():
@@ -74,6 +63,6 @@ def test_async_vector_env_with_lean_info_and_no_copy_matches_the_default():
     default = run()
     lean = run(info_keys=("outcome",), vector_kwargs={"copy": False})
     for d, n in zip(default, lean, strict=True):
-        assert _same(d[:-1], n[:-1])
+        assert same(d[:-1], n[:-1])
         assert set(n[-1]) == {"outcome", "_outcome"}
-        assert _same(d[-1]["outcome"], n[-1]["outcome"])
+        assert same(d[-1]["outcome"], n[-1]["outcome"])
