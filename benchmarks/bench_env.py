@@ -8,7 +8,8 @@ trials are counted separately. The breakdown uses the simulator's own timers (so
 route bookkeeping, physics incl. pymunk and contact checks, lidar) and times the observation
 assembly; "rest" is everything else in `env.step` (reward, path bookkeeping, Python overhead).
 The reset time is the median of random-pair resets (``env.reset()``: new start, goal, crowd
-and global plan) at 55 pedestrians.
+and global plan) at 55 pedestrians, with the default global search and, where the env has
+the ``global_search`` argument, with ``"astar"``.
 
 With ``--old-rev`` the older revision is installed beside this working tree (as
 ab_sites.py does) and both run in child processes, old and new alternating for
@@ -88,11 +89,11 @@ def run(world: str, peds: int, steps: int, seed: int = 0) -> dict[str, float]:
     return out
 
 
-def reset_times(world: str, peds: int, resets: int, seed: int = 0) -> dict[str, float]:
+def reset_times(world: str, peds: int, resets: int, seed: int = 0, **env_args) -> dict:
     """Median and quartiles (ms) of random-pair resets, after a few untimed ones."""
     from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 
-    env = CrowdNavEnv(world=world, num_pedestrians=peds)
+    env = CrowdNavEnv(world=world, num_pedestrians=peds, **env_args)
     env.reset(seed=seed)
     for _ in range(5):
         env.reset()
@@ -107,11 +108,18 @@ def reset_times(world: str, peds: int, resets: int, seed: int = 0) -> dict[str, 
 
 def measure(world: str, steps: int, sizes: list[int], resets: int) -> dict:
     """Everything the report prints, for this interpreter's crowdnav_bench."""
-    return {
+    import inspect
+
+    from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
+
+    out = {
         "main": run(world, 55, steps),
         "reset": reset_times(world, 55, resets),
         "sizes": {str(n): run(world, n, max(500, steps // 3)) for n in sizes},
     }
+    if "global_search" in inspect.signature(CrowdNavEnv).parameters:
+        out["reset_astar"] = reset_times(world, 55, resets, global_search="astar")
+    return out
 
 
 def run_child(args, site: Path) -> dict:
@@ -139,9 +147,11 @@ def report(args, new: list[dict], old: list[dict] | None) -> None:
           f"{tag}, load average {load:.1f}:")  # fmt: skip
 
     def line(label: str, *keys: str, fmt: str = "{:7.0f}", unit: str = "") -> None:
+        if keys[0] not in new[0]:
+            return
         value = median_of(new, *keys)
         text = f"  {label:<26s}{fmt.format(value)}{unit}"
-        if old:
+        if old and keys[0] in old[0]:
             before = median_of(old, *keys)
             text += f"   old {fmt.format(before)}{unit}   new/old {value / before:5.2f}"
         print(text)
@@ -149,6 +159,7 @@ def report(args, new: list[dict], old: list[dict] | None) -> None:
     line("env steps/s", "main", "steps_per_s")
     line("us/step", "main", "us_per_step")
     line("reset (random pair), ms", "reset", "reset_ms", fmt="{:7.1f}")
+    line("  with global_search=astar", "reset_astar", "reset_ms", fmt="{:7.1f}")
     print("  breakdown per step (us):")
     for part in PARTS:
         line(f"  {part}", "main", f"{part}_us")

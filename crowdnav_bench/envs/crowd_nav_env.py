@@ -49,9 +49,12 @@ def _builtin_world(name: str) -> World:
 
 
 @functools.lru_cache(maxsize=16)
-def _planning_parts(world: World, robot_radius: float) -> tuple[GlobalPlanner, FreeSpace]:
+def _planning_parts(
+    world: World, robot_radius: float, search: str
+) -> tuple[GlobalPlanner, FreeSpace]:
     """Prior-map planner and start/goal sampler of a world, shared by envs in one process."""
-    return GlobalPlanner(world, robot_radius), FreeSpace(world, robot_radius, clearance=0.5)
+    planner = GlobalPlanner(world, robot_radius, search=search)
+    return planner, FreeSpace(world, robot_radius, clearance=0.5)
 
 
 def resolve_world(world: str | os.PathLike | World) -> World:
@@ -131,6 +134,9 @@ class CrowdNavEnv(gym.Env):
     * ``global_plan``: path from the prior-map planner (True) or the straight line (False).
     * ``changed_map``: add the world's unmapped obstacles to the simulation; the global plan
       stays on the prior map.
+    * ``global_search``: how the global plan is searched, ``"dijkstra"`` (default, the paths
+      every stored result used) or ``"astar"`` (paths of the same cost, where several are
+      equally cheap possibly another one; several times faster, so resets are quicker).
     * ``control_period``: seconds per step (0.1); ``sim_config``: a `SimConfig` or dict of
       overrides, e.g. ``{"crowd": {"robot_reaction": "pedsim", "radius": 0.25}}`` (the crowd's
       reaction to the robot: invisible, pedsim, attentive (default) or wall); ``goal_tolerance``;
@@ -150,6 +156,7 @@ class CrowdNavEnv(gym.Env):
         num_pedestrians: int = 35,
         global_plan: bool = True,
         changed_map: bool = False,
+        global_search: str = "dijkstra",
         control_period: float | None = None,
         sim_config: SimConfig | dict | None = None,
         goal_tolerance: float = 0.5,
@@ -180,7 +187,7 @@ class CrowdNavEnv(gym.Env):
         self.reward_cfg = reward or RewardConfig()
         self.render_mode = render_mode
         self.sim = Simulator(self.world, cfg, self.num_pedestrians, self.changed_map)
-        self.planner, self.free_space = _planning_parts(self.world, cfg.robot.radius)
+        self.planner, self.free_space = _planning_parts(self.world, cfg.robot.radius, global_search)
         self._renderer: TopDownRenderer | None = None
         self._build_spaces()
         self._path: PathAhead | None = None

@@ -23,6 +23,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+from crowdnav_bench import fpmath
+
 STOPPED_SPEED = 0.1  # m/s of closing speed below which the robot counts as having stopped
 FRONT_SECTOR = math.radians(45.0)  # half-angle of the sector the robot is answerable for
 
@@ -66,10 +68,15 @@ def measure_contact(
     """The `Contact` between the robot and one pedestrian from the bodies' states."""
     dx, dy = ped_xy[0] - robot_xy[0], ped_xy[1] - robot_xy[1]
     dist = math.hypot(dx, dy)
-    nx, ny = (dx / dist, dy / dist) if dist > 1e-12 else (math.cos(robot_yaw), math.sin(robot_yaw))
+    if dist > 1e-12:
+        nx, ny = dx / dist, dy / dist
+    else:
+        ny, nx = fpmath.sincos(robot_yaw)
     robot_closing = robot_vel[0] * nx + robot_vel[1] * ny
     pedestrian_closing = -(ped_vel[0] * nx + ped_vel[1] * ny)
-    bearing = math.remainder(math.atan2(ny, nx) - robot_yaw, 2.0 * math.pi)
+    # fpmath, not libm: glibc picks an FMA or a plain atan2 by CPU, and a last-bit difference
+    # at 45 degrees would flip the verdict (math.hypot and math.remainder are exact or CPython's).
+    bearing = math.remainder(fpmath.atan2(ny, nx) - robot_yaw, 2.0 * math.pi)
     at_fault = robot_at_fault(robot_closing, pedestrian_closing, bearing)
     return Contact(
         pedestrian=int(pedestrian),

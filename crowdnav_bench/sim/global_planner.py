@@ -1,11 +1,15 @@
 """Global path planning on the prior map (walls + mapped obstacles), like move_base's global plan.
 
 The robot's configuration space is the occupancy grid inflated by the robot radius. Shortest
-paths come from scikit-image's `MCP_Geometric` (Dijkstra over the 8-connected grid, in C) on a
-cost map that is 1 in open space and rises to ``1 + clearance_weight`` next to the inflated
-obstacles, so paths keep some distance from walls instead of grazing corners, as a costmap's
-inflation layer does. The grid path is then simplified (Ramer–Douglas–Peucker) so it is a short
-polyline rather than a staircase of cells.
+paths over the 8-connected grid are searched on a cost map that is 1 in open space and rises to
+``1 + clearance_weight`` next to the inflated obstacles, so paths keep some distance from walls
+instead of grazing corners, as a costmap's inflation layer does. Two searches give paths of the
+same cost: ``search="dijkstra"`` (scikit-image's `MCP_Geometric`, in C; the benchmark's paths
+so far) and ``search="astar"`` (`grid_search.cheapest_path`, several times faster: it settles
+the cells near the path rather than a disc around the start). Where several paths are equally
+cheap they may pick different ones, so switching changes trials: the env keeps ``dijkstra``
+until the experiments are rerun (issue 22). The grid path is then simplified
+(Ramer–Douglas–Peucker) so it is a short polyline rather than a staircase of cells.
 """
 
 from __future__ import annotations
@@ -14,8 +18,11 @@ import numpy as np
 from scipy import ndimage
 from skimage.graph import MCP_Geometric
 
+from crowdnav_bench.sim.grid_search import cheapest_path
 from crowdnav_bench.world.grid import OccupancyGrid
 from crowdnav_bench.world.schema import World
+
+SEARCHES = ("dijkstra", "astar")
 
 
 class NoPathError(RuntimeError):
@@ -34,7 +41,11 @@ class GlobalPlanner:
         clearance: float = 0.5,
         clearance_weight: float = 3.0,
         snap_distance: float = 0.5,
+        search: str = "dijkstra",
     ) -> None:
+        if search not in SEARCHES:
+            raise ValueError(f"global planner search must be one of {SEARCHES}, got {search!r}")
+        self.search = search
         self.world = world
         self.robot_radius = robot_radius
         self.snap_distance = snap_distance
@@ -42,7 +53,9 @@ class GlobalPlanner:
         self.free = ~self.grid.inflated(robot_radius)
         # Extra clearance beyond the robot radius, 0 at the inflated boundary, 1 at `clearance`.
         margin = np.clip((self.grid.distance - robot_radius) / max(clearance, 1e-9), 0.0, 1.0)
-        self.cost = np.where(self.free, 1.0 + clearance_weight * (1.0 - margin), np.inf)
+        self.cost = np.ascontiguousarray(
+            np.where(self.free, 1.0 + clearance_weight * (1.0 - margin), np.inf), dtype=np.float64
+        )
         self.labels, _ = ndimage.label(self.free)
         # For every cell, the nearest free cell: used to snap starts/goals that sit just inside
         # the inflation (a robot pushed against a wall by a pedestrian, a goal near a corner).
@@ -71,9 +84,12 @@ class GlobalPlanner:
                 f"goal {goal.tolist()} is not reachable from start {start.tolist()} on the prior"
                 f" map of {self.world.name} (robot radius {self.robot_radius} m)"
             )
-        mcp = MCP_Geometric(self.cost)
-        mcp.find_costs([s], [g], find_all_ends=False)
-        cells = np.asarray(mcp.traceback(g))
+        if self.search == "astar":
+            cells = cheapest_path(self.cost, s, g, min_cost=1.0)  # every free cell costs >= 1
+        else:
+            mcp = MCP_Geometric(self.cost)
+            mcp.find_costs([s], [g], find_all_ends=False)
+            cells = np.asarray(mcp.traceback(g))
         points = self.grid.to_world(cells)
         points[0], points[-1] = start, goal
         return simplify(points, tolerance=0.5 * self.grid.resolution)
