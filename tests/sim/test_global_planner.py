@@ -160,3 +160,36 @@ def test_env_resets_with_astar_plan_the_same_legs_as_cheaply():
         assert np.array_equal(a[[0, -1]], b[[0, -1]])  # the same start and goal were drawn
         # Equally cheap grid paths; their simplified polylines differ by a cell or so.
         assert path_length(b) == pytest.approx(path_length(a), rel=0.02, abs=0.1)
+
+
+_PATHS_SCRIPT = """
+import hashlib, sys
+import numpy as np
+from crowdnav_bench.sim.global_planner import GlobalPlanner
+from crowdnav_bench.world.loader import load_world
+planner = GlobalPlanner(load_world("autolab"), search="astar")
+rng = np.random.default_rng(11)
+free = np.argwhere(planner.free)
+h = hashlib.sha256()
+for _ in range(12):
+    a, b = planner.grid.to_world(free[rng.integers(len(free), size=2)])
+    try:
+        h.update(planner.plan(a, b).tobytes())
+    except Exception as exc:
+        h.update(type(exc).__name__.encode())
+print(h.hexdigest())
+"""
+
+
+def test_astar_paths_are_the_same_with_numba_compiling_for_a_generic_cpu(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    def digest(extra: dict) -> str:
+        env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "-".join(extra) or "host"), **extra)
+        out = subprocess.run([sys.executable, "-c", _PATHS_SCRIPT], env=env, check=True,
+                             capture_output=True, text=True)  # fmt: skip
+        return out.stdout.strip()
+
+    assert digest({}) == digest({"NUMBA_CPU_NAME": "generic"})
