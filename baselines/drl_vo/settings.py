@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from crowdnav_bench.sim.config import REACTIONS
+from crowdnav_bench.sim.global_planner import SEARCHES
 
 HERE = Path(__file__).resolve().parent
 WARM_STARTS = ("dagger", "weights", "pure_pursuit", "none")
@@ -26,6 +27,9 @@ class TrainSettings:
     # Share of episodes driven without the global plan (the straight line, as in the
     # evaluator's no-plan cells), drawn per episode (training_env.PlanMix).
     no_plan_fraction: float = 0.0
+    # The env's global_search: "astar" plans resets several times faster (same path costs,
+    # possibly other equally cheap paths); "dijkstra" is how the shipped weights trained.
+    global_search: str = "dijkstra"
     goal_tolerance: float = 0.5  # the evaluator's
     fresh_crowd_every: int = 10  # episodes; the others keep the running crowd (1 = never)
     # The crowd's reaction to the robot (SimConfig crowd.robot_reaction), pinned to the
@@ -110,6 +114,8 @@ class TrainSettings:
                 raise ValueError(
                     f"{name} must be one of {', '.join(REACTIONS)}, got {getattr(self, name)!r}"
                 )
+        if self.global_search not in SEARCHES:
+            raise ValueError(f"global_search must be one of {SEARCHES}, got {self.global_search!r}")
         if self.warm_start not in WARM_STARTS:
             raise ValueError(f"warm_start must be one of {WARM_STARTS}, got {self.warm_start!r}")
         if self.warm_start == "weights" and not self.warm_start_weights:

@@ -85,6 +85,7 @@ def make_raw_env(s: TrainSettings, reaction: str | None = None, peds: int | None
         max_goal_distance=s.max_goal_distance,
         time_limit=s.time_limit,
         goal_tolerance=s.goal_tolerance,
+        global_search=s.global_search,
         sim_config={"crowd": {"robot_reaction": reaction or s.robot_reaction}},
     )
     if s.no_plan_fraction > 0.0:

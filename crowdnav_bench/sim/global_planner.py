@@ -7,9 +7,10 @@ instead of grazing corners, as a costmap's inflation layer does. Two searches gi
 same cost: ``search="dijkstra"`` (scikit-image's `MCP_Geometric`, in C; the benchmark's paths
 so far) and ``search="astar"`` (`grid_search.cheapest_path`, several times faster: it settles
 the cells near the path rather than a disc around the start). Where several paths are equally
-cheap they may pick different ones, so switching changes trials: the env keeps ``dijkstra``
-until the experiments are rerun (issue 22). The grid path is then simplified
-(Ramer–Douglas–Peucker) so it is a short polyline rather than a staircase of cells.
+cheap they may pick different ones, so switching changes trials: the env defaults to
+``dijkstra``, which every stored result used, and ``astar`` serves loops that reset often.
+The grid path is then simplified (Ramer–Douglas–Peucker) so it is a short polyline rather than
+a staircase of cells.
 """
 
 from __future__ import annotations

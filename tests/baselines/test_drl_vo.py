@@ -447,6 +447,8 @@ def test_plan_mix_drives_a_seeded_share_of_episodes_on_the_straight_line():
         TrainSettings(no_plan_fraction=1.5)
     with pytest.raises(ValueError, match="validation_reaction"):
         TrainSettings(validation_reaction="polite")
+    with pytest.raises(ValueError, match="global_search"):
+        TrainSettings(global_search="bfs")
 
 
 def test_validation_crowd_can_differ_from_the_training_crowd():
