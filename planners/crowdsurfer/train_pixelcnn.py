@@ -24,7 +24,7 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
-from .data.dataset import load_shards, split
+from .data.dataset import keep_shard_fraction, load_shards, split
 from .models import ConditionalPixelCNN, PerceptionNet, TrajectoryVQVAE
 from .options import parse_settings
 from .training import (
@@ -57,6 +57,8 @@ class PixelcnnSettings:
     weight_decay: float = 1e-5
     val_best_of: int = 50
     val_scenes: int = 300
+    # share of the training shards used (data.dataset.keep_shard_fraction); validation: all
+    train_fraction: float = 1.0
     seed: int = 0
     threads: int = 2
 
@@ -119,6 +121,7 @@ def main(argv: list[str] | None = None) -> None:
     ckpt_path, curve_csv = output_paths(s.out_dir, "pixelcnn", s.tag)
 
     train, val = split(load_shards(s.data))
+    train = keep_shard_fraction(train, s.train_fraction)
     print(f"{len(train)} training and {len(val)} validation samples")
     P = position_matrix()
 

@@ -21,7 +21,7 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
-from .data.dataset import load_shards, split
+from .data.dataset import keep_shard_fraction, load_shards, split
 from .models import TrajectoryVQVAE
 from .options import parse_settings
 from .training import (
@@ -49,6 +49,8 @@ class VqvaeSettings:
     batch_size: int = 256
     lr: float = 1e-3
     beta: float = 0.25
+    # share of the training shards used (data.dataset.keep_shard_fraction); validation: all
+    train_fraction: float = 1.0
     seed: int = 0
     threads: int = 2
 
@@ -95,6 +97,7 @@ def main(argv: list[str] | None = None) -> None:
     ckpt_path, curve_csv = output_paths(s.out_dir, "vqvae", s.tag)
 
     train, val = split(load_shards(s.data))
+    train = keep_shard_fraction(train, s.train_fraction)
     print(f"{len(train)} training and {len(val)} validation samples")
     P = position_matrix()
 

@@ -17,7 +17,13 @@ from crowdnav_bench.artifacts import record_checksum
 from crowdnav_bench.eval.cli import main as eval_main
 from crowdnav_bench.planners.crowdsurfer import train_pixelcnn, train_vqvae
 from crowdnav_bench.planners.crowdsurfer.data import collect
-from crowdnav_bench.planners.crowdsurfer.data.dataset import load_shards, mirror, obstacle_ahead
+from crowdnav_bench.planners.crowdsurfer.data.dataset import (
+    ExpertData,
+    keep_shard_fraction,
+    load_shards,
+    mirror,
+    obstacle_ahead,
+)
 from crowdnav_bench.planners.crowdsurfer.features import (
     MAP_SIZE,
     FeatureBuilder,
@@ -157,6 +163,19 @@ def test_obstacle_ahead_needs_a_blocked_way_and_a_clear_side():
     packed = np.packbits(maps, axis=1)
     np.testing.assert_array_equal(obstacle_ahead(packed), [True, False, False, False])
     np.testing.assert_array_equal(obstacle_ahead(packed, chunk=3), [True, False, False, False])
+
+
+def test_a_fraction_of_the_shards_is_spread_over_the_shard_ids():
+    shard = np.repeat(np.arange(1, 21), 3)  # 20 shards of 3 samples
+    n = len(shard)
+    zeros = [np.zeros((n, *shape), np.float32) for shape in ((1, 1, 1), (5,), (2, 11))]
+    data = ExpertData(np.zeros((n, 1), np.uint8), *zeros, shard)
+    assert np.array_equal(np.unique(keep_shard_fraction(data, 0.25).shard), [4, 8, 12, 16, 20])
+    half = keep_shard_fraction(data, 0.5)
+    assert len(half) == 30 and np.array_equal(np.unique(half.shard), np.arange(2, 21, 2))
+    assert len(keep_shard_fraction(data, 1.0)) == n
+    with pytest.raises(ValueError, match="train_fraction"):
+        keep_shard_fraction(data, 0.0)
 
 
 def test_occupancy_map_puts_a_return_in_its_cell():

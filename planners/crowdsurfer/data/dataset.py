@@ -49,6 +49,18 @@ def split(data: ExpertData, val_every: int = 10) -> tuple[ExpertData, ExpertData
     return data.subset(np.flatnonzero(~val)), data.subset(np.flatnonzero(val))
 
 
+def keep_shard_fraction(data: ExpertData, fraction: float) -> ExpertData:
+    """The samples of about ``fraction`` of ``data``'s shards, spread evenly over the shard ids
+    (so plain, obstacle and sparse shards keep their shares), for measuring what more data buys.
+    The k-th shard (in id order) is kept when ``floor((k + 1) * fraction)`` steps up."""
+    if not 0.0 < fraction <= 1.0:
+        raise ValueError(f"train_fraction must be in (0, 1], got {fraction!r}")
+    shards = np.unique(data.shard)
+    k = np.arange(len(shards))
+    kept = shards[np.floor((k + 1) * fraction) > np.floor(k * fraction)]
+    return data.subset(np.flatnonzero(np.isin(data.shard, kept)))
+
+
 def _cells(lo: float, hi: float) -> slice:
     """Map rows (robot-frame x) or columns (y) covering [lo, hi) metres."""
     return slice(int(round((lo + MAP_RADIUS) / MAP_CELL)), int(round((hi + MAP_RADIUS) / MAP_CELL)))
