@@ -2,6 +2,7 @@
 
     python benchmarks/bench_drl_vo.py                  # latency + networks + throughput
     python benchmarks/bench_drl_vo.py --skip-training  # latency and networks only
+    python benchmarks/bench_drl_vo.py --skip-latency --update-threads 1,2  # PPO update threads
 
 Latency is the planner's whole ``act`` (preprocessing + network + action scaling) on real
 observations of Lobby with 55 pedestrians, after a warm-up; target <= 5 ms median. Each
@@ -90,17 +91,19 @@ def bench_latency(steps: int, weights: str | None) -> None:
           f"p95 {p95:.2f} ms; preprocessing alone median {prep_median:.2f} ms")  # fmt: skip
 
 
-def bench_training(updates: int) -> None:
+def bench_training(updates: int, update_threads: int) -> None:
     from crowdnav_bench.baselines.drl_vo.train import TrainSettings, train
 
     with tempfile.TemporaryDirectory() as out:
-        s = TrainSettings(warm_start="none", out_dir=out, validate_every=0)
+        s = TrainSettings(warm_start="none", out_dir=out, validate_every=0,
+                          update_threads=update_threads)  # fmt: skip
         steps = s.n_steps * s.num_envs * updates
         t = time.perf_counter()
         train(replace(s, total_timesteps=steps))
         wall = time.perf_counter() - t
     print(f"PPO training ({s.num_envs} envs, {s.n_steps * s.num_envs} steps x {s.n_epochs} "
-          f"epochs per update, {s.network} network): {steps / wall:.0f} env steps/s "
+          f"epochs per update, {s.network} network, {update_threads} update thread(s)): "
+          f"{steps / wall:.0f} env steps/s "
           f"over {updates} updates, start-up included")  # fmt: skip
 
 
@@ -110,7 +113,19 @@ def main() -> None:
     parser.add_argument("--updates", type=int, default=3)
     parser.add_argument("--weights", default=None, help=f"default {DEFAULT_WEIGHTS}")
     parser.add_argument("--skip-training", action="store_true")
+    parser.add_argument("--skip-latency", action="store_true")
+    parser.add_argument(
+        "--update-threads", default="1", help="thread counts for the PPO update, run in turn"
+    )
     args = parser.parse_args()
+    if not args.skip_latency:
+        bench_all_latency(args)
+    if not args.skip_training:
+        for threads in [int(v) for v in args.update_threads.split(",")]:
+            bench_training(args.updates, threads)
+
+
+def bench_all_latency(args) -> None:
     bench_networks(100)
     if args.weights is None and not DEFAULT_WEIGHTS.exists():
         from crowdnav_bench.baselines.drl_vo.weights import save_policy_weights
@@ -119,8 +134,6 @@ def main() -> None:
             args.weights = f.name  # untrained weights time the same as trained ones
         save_policy_weights(build_policy("light"), args.weights, "light", {})
     bench_latency(args.steps, args.weights)
-    if not args.skip_training:
-        bench_training(args.updates)
 
 
 if __name__ == "__main__":

@@ -95,6 +95,10 @@ class TrainSettings:
     # One thread: on a shared 2-core machine a second OpenMP thread mostly spin-waits for a busy
     # core (measured: an update batch took 4x the CPU time and 7x the wall time with two).
     torch_threads: int = 1
+    # Threads for the PPO update alone (None: torch_threads). The env workers wait while the
+    # update runs, so its cores are free then; rollouts go back to torch_threads. Two gave
+    # 1.3x the env steps/s of one (docs/drl_vo.md, Throughput).
+    update_threads: int | None = 2
     out_dir: str = str(HERE)
     # When set, every checkpoint also writes the policy as <snapshot_dir>/drl_vo_<steps>.pt, so
     # candidates for the shipped weights can be compared with --validate after the run.

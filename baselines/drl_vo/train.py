@@ -144,7 +144,11 @@ def make_callback(s: TrainSettings, state: dict, started: float):
             self.episodes = self.episodes[-s.curve_window :]
             return time.time() - started < s.max_hours * 3600
 
+        def _on_rollout_start(self) -> None:
+            torch.set_num_threads(s.torch_threads)
+
         def _on_rollout_end(self) -> None:
+            torch.set_num_threads(s.update_threads or s.torch_threads)  # the update comes next
             if not self.episodes:
                 return
             now = time.time()
