@@ -27,7 +27,8 @@ demo: $(STAMP)
 
 # The paper's tables and figure, the six-world and imported-scenario sweeps (experiments/);
 # each script resumes where it stopped, so an interrupted run continues.
-# After new weights: EXPERIMENTS_FLAGS=--fresh.
+# After simulator changes: EXPERIMENTS_FLAGS=--fresh; after new weights of some planners:
+# EXPERIMENTS_FLAGS=--fresh-planners=crowdsurfer,drl_vo (the other planners' runs stay).
 EXPERIMENTS := table3_ablation table2_changed_map table1_comparison all_worlds imported_scenarios \
 	compute_time
 experiments: $(STAMP)

@@ -7,7 +7,9 @@ trials, and paired verdicts where two planners ran on the same seeds (`compare`)
 Each variant (a planner with fixed settings) is one evaluator sweep stored under
 ``experiments/results/<experiment>/<variant>/`` (the evaluator's own sweep.json, trials.jsonl,
 summary.json and summary.csv). An interrupted script resumes where it stopped; ``--fresh``
-deletes the stored runs first, which is what a change of weights or code needs.
+deletes the stored runs first, which is what a change of the simulator or the protocol needs;
+``--fresh-planners crowdsurfer,drl_vo`` deletes only those planners' runs (new weights: the other
+planners' runs, on the same seeds, still pair with the new ones).
 """
 
 from __future__ import annotations
@@ -72,12 +74,16 @@ def parse_args(description: str, argv: Sequence[str] | None = None) -> argparse.
     parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--workers", type=int, default=2, help="parallel runs (default 2)")
     parser.add_argument("--fresh", action="store_true", help="delete stored runs, run again")
+    parser.add_argument("--fresh-planners", default="", metavar="NAMES",
+                        help="comma-separated planners whose stored runs alone are deleted and "
+                             "run again (after new weights of those planners)")  # fmt: skip
     parser.add_argument("--no-progress", dest="progress", action="store_false")
     parser.add_argument("--mix-platforms", action="store_true",
                         help="finish runs begun on another platform")  # fmt: skip
     args = parser.parse_args(argv)
     if args.workers < 1:
         parser.error(f"--workers must be >= 1, got {args.workers}")
+    args.fresh_planners = {p.strip() for p in args.fresh_planners.split(",") if p.strip()}
     return args
 
 
@@ -85,7 +91,7 @@ def run_variant(experiment: str, variant: Variant, grid: Grid, args: argparse.Na
     """Run (or finish) one variant's sweep; return its summary and trial records."""
     out = RESULTS / experiment / variant.slug
     specs = grid.specs(variant)
-    if args.fresh and out.exists():
+    if (args.fresh or variant.planner in args.fresh_planners) and out.exists():
         shutil.rmtree(out)
     store = ResultsStore(out)
     resume = store.has_results()

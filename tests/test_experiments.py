@@ -79,3 +79,23 @@ def test_committed_tables_are_rebuilt_from_the_stored_runs(name, tmp_path, monke
         assert (copy / table).read_text() == committed, f"{table} is stale"
     stored = json.loads((RESULTS / name / module.VARIANTS[0].slug / "sweep.json").read_text())
     assert stored["runs"] == [s.to_dict() for s in module.GRID.specs(module.VARIANTS[0])]
+
+
+def test_fresh_planners_reruns_only_the_named_planners(tmp_path, monkeypatch):
+    common = script("common")
+    monkeypatch.setattr(common, "RESULTS", tmp_path)
+    grid = common.Grid(worlds=["square"], peds=[0], seeds=1, goals=1)
+    variants = [common.Variant("Blind", "blind"), common.Variant("Pure pursuit", "pure_pursuit")]
+    args = common.parse_args("test", ["--workers", "1", "--no-progress"])
+    for v in variants:
+        common.run_variant("tiny", v, grid, args)
+        (tmp_path / "tiny" / v.slug / "marker").write_text("stored before")
+    args = common.parse_args(
+        "test", ["--workers", "1", "--no-progress", "--fresh-planners", " blind,"]
+    )
+    assert args.fresh_planners == {"blind"}
+    for v in variants:
+        results = common.run_variant("tiny", v, grid, args)
+        assert len(results.summary["runs"]) == 1
+    assert not (tmp_path / "tiny" / "blind" / "marker").exists()  # deleted and run again
+    assert (tmp_path / "tiny" / "pure_pursuit" / "marker").exists()  # kept, resumed
