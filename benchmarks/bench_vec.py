@@ -2,7 +2,7 @@
 
     python benchmarks/bench_vec.py [--envs 1,2] [--steps 2000] [--peds 35] [--id CrowdNav-Lobby-v1]
         [--rounds 3] [--configs default,lean] [--no-copy] [--lean-info] [--predrawn]
-        [--envs-per-worker K]
+        [--envs-per-worker K [--parent-share]] [--independent]
 
 Random actions, autoreset, as in RL training. "one process" is a plain env stepped in this
 process (resets included); "async N" is `gym.make_vec(id, num_envs=N, vectorization_mode="async")`
@@ -37,6 +37,15 @@ on a loaded machine a drift in load hits every row alike.
 each (N·K envs, one message per worker per vector step), measured the same way; its efficiency
 is its rate over N times the one-process rate (N processes on N cores), and its parent CPU is
 per vector step of N·K env steps. K = 1 (the default) prints what it printed before.
+
+``--parent-share`` (with K > 1) adds rows "batched (N-1)×K+K": N - 1 worker processes of K envs
+and K envs stepped in this process meanwhile (``parent_envs=K``), N processes in all on N cores;
+its parent CPU includes stepping those K envs.
+
+``--independent`` adds rows "independent N": N separate processes, each stepping one plain env
+as "one process" does, started together, and their rates summed; no vector env, so its
+efficiency is the ceiling this machine sets for any of them (N busy processes slowing each
+other: shared caches, memory bandwidth, a virtual machine's neighbours).
 """
 
 from __future__ import annotations
@@ -47,6 +56,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMB
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
+import multiprocessing  # noqa: E402
 import statistics  # noqa: E402
 import time  # noqa: E402
 
@@ -99,14 +109,23 @@ def one_process(env_id: str, peds: int, steps: int, opts, seed: int = 0):
     return steps / wall, 1e3 * cpu / steps
 
 
-def vectorised(env_id: str, peds: int, n: int, steps: int, opts, seed: int = 0, k: int = 0):
+def independent(env_id: str, peds: int, n: int, steps: int, opts) -> tuple[float, float]:
+    """(summed env steps/s, mean CPU ms per step) of N one-env processes run at once."""
+    with multiprocessing.get_context("fork").Pool(n) as pool:
+        runs = pool.starmap(one_process, [(env_id, peds, steps, opts)] * n)
+    return sum(r[0] for r in runs), statistics.mean(r[1] for r in runs)
+
+
+def vectorised(env_id: str, peds: int, n: int, steps: int, opts, seed: int = 0, k: int = 0,
+               parent: bool = False):  # fmt: skip
     """(env steps/s over the envs, parent CPU ms per vector step) of make_vec async, or with
-    k > 0 of N batched workers of k envs each."""
-    vector_kwargs = {"copy": "no-copy" not in opts}
+    k > 0 of N batched workers of k envs each (with `parent`, the first of them this process)."""
+    vector_kwargs = {"copy": "no-copy" not in opts, "parent_envs": k if parent else 0}
     if k:
         envs = make_batched_vec(env_id, n * k, k, vector_kwargs, **env_kwargs(peds, opts))
         n = n * k
     else:
+        del vector_kwargs["parent_envs"]
         envs = gym.make_vec(
             env_id, num_envs=n, vectorization_mode="async",
             vector_kwargs=vector_kwargs, **env_kwargs(peds, opts),
@@ -136,6 +155,10 @@ def main() -> None:
     p.add_argument("--configs", help="comma-separated configurations (default: default,lean)")
     p.add_argument("--envs-per-worker", type=int, default=1, metavar="K",
                    help="K > 1: also rows 'batched N×K' (N workers of K envs each)")  # fmt: skip
+    p.add_argument("--parent-share", action="store_true",
+                   help="with K > 1: rows of N - 1 workers + K envs in this process")  # fmt: skip
+    p.add_argument("--independent", action="store_true",
+                   help="rows of N separate one-env processes at once (the ceiling)")  # fmt: skip
     for opt in OPTIONS:
         p.add_argument(f"--{opt}", action="store_true", help=f"shorthand: default,{opt}[+...]")
     args = p.parse_args()
@@ -154,16 +177,24 @@ def main() -> None:
     solo = {key: [] for key in solos}
     vec = {(name, n): [] for name in configs for n in ns}
     batched = {(name, n): [] for name in configs for n in ns} if k > 1 else {}
+    shared = {(name, n): [] for name in configs for n in ns} if k > 1 and args.parent_share else {}
+    alone = {(name, n): [] for name in configs for n in ns} if args.independent else {}
     load0 = os.getloadavg()[0]
     for _ in range(args.rounds):
         for key in solos:
             solo[key].append(one_process(args.id, args.peds, args.steps, key))
+        for name, n in alone:
+            alone[name, n].append(independent(args.id, args.peds, n, args.steps, configs[name]))
         for name, opts in configs.items():
             for n in ns:
                 vec[name, n].append(vectorised(args.id, args.peds, n, args.steps, opts))
                 if batched:
                     batched[name, n].append(
                         vectorised(args.id, args.peds, n, args.steps, opts, k=k)
+                    )
+                if shared:
+                    shared[name, n].append(
+                        vectorised(args.id, args.peds, n, args.steps, opts, k=k, parent=True)
                     )
     load1 = os.getloadavg()[0]
 
@@ -179,15 +210,20 @@ def main() -> None:
         base = med(solo[key], 0)
         print(f"  {name:{width}s}  one process  {base:6.0f} env steps/s   "
               f"CPU {med(solo[key], 1):5.3f} ms/step")  # fmt: skip
+        for n in ns if alone else ():
+            rate = med(alone[name, n], 0)
+            print(f"  {name:{width}s}  independent {n:<2d}{rate:6.0f} env steps/s   "
+                  f"efficiency {rate / (n * base):4.2f}   (no vector env)")  # fmt: skip
         for n in ns:
             rate, cpu = med(vec[name, n], 0), med(vec[name, n], 1)
             eff = rate / (n * base)
             print(f"  {name:{width}s}  async {n:<2d}     {rate:6.0f} env steps/s   "
                   f"efficiency {eff:4.2f}   parent CPU {cpu:5.3f} ms/vector step")  # fmt: skip
-        for n in ns if batched else ():
-            rate, cpu = med(batched[name, n], 0), med(batched[name, n], 1)
+        rows = [(f"batched {n}×{k}", n, batched) for n in ns if batched]
+        rows += [(f"batched {n - 1}×{k}+{k}", n, shared) for n in ns if shared]
+        for label, n, runs in rows:
+            rate, cpu = med(runs[name, n], 0), med(runs[name, n], 1)
             eff = rate / (n * base)
-            label = f"batched {n}×{k}"
             print(f"  {name:{width}s}  {label:12s} {rate:6.0f} env steps/s   "
                   f"efficiency {eff:4.2f}   parent CPU {cpu:5.3f} ms/vector step")  # fmt: skip
 

@@ -9,6 +9,9 @@ Summary:
     per worker) pays the pipe round trip and its pickling once per env step; here it is paid
     once per K env steps. ``make_batched_vec(env_id, num_envs, envs_per_worker, **env_kwargs)``
     builds one the way ``gym.make_vec(env_id, num_envs, vectorization_mode="async")`` does.
+    ``parent_envs=P`` keeps the first P envs in the calling process, which steps them while the
+    workers step the rest: on N cores, N - 1 workers and the parent then keep every core busy
+    without a third process competing for one.
 
 Semantics:
     The same as ``AsyncVectorEnv`` with shared memory in the installed gymnasium (1.x): the
@@ -61,7 +64,7 @@ from gymnasium.vector.utils import (
 )
 from gymnasium.vector.vector_env import AutoresetMode, VectorEnv
 
-from .batched_worker import run_worker
+from .batched_worker import InlineWorker, run_worker
 
 __all__ = ["BatchedAsyncVectorEnv", "make_batched_vec"]
 
@@ -73,6 +76,7 @@ class BatchedAsyncVectorEnv(VectorEnv):
         self,
         env_fns: Sequence[Callable[[], Env]],
         envs_per_worker: int = 1,
+        parent_envs: int = 0,
         copy: bool = True,
         context: str | None = None,
         daemon: bool = True,
@@ -82,8 +86,13 @@ class BatchedAsyncVectorEnv(VectorEnv):
             raise ValueError(f"envs_per_worker must be an integer >= 1, got {envs_per_worker!r}")
         if len(env_fns) < 1:
             raise ValueError("env_fns must hold at least one env factory")
+        if int(parent_envs) != parent_envs or not 0 <= parent_envs <= len(env_fns):
+            raise ValueError(
+                f"parent_envs must be an integer in [0, {len(env_fns)}], got {parent_envs!r}"
+            )
         self.env_fns = env_fns
         self.envs_per_worker = int(envs_per_worker)
+        self.parent_envs = int(parent_envs)
         self.copy = copy
         self.context = context
         self.autoreset_mode = AutoresetMode(autoreset_mode)
@@ -105,13 +114,20 @@ class BatchedAsyncVectorEnv(VectorEnv):
         self.observations = read_from_shared_memory(
             self.single_observation_space, shm, n=self.num_envs
         )
-        k = self.envs_per_worker
-        self.slices = [slice(s, min(s + k, self.num_envs)) for s in range(0, self.num_envs, k)]
+        k, p = self.envs_per_worker, self.parent_envs
+        self.slices = [slice(0, p)] if p else []
+        self.slices += [slice(s, min(s + k, self.num_envs)) for s in range(p, self.num_envs, k)]
         self.parent_pipes: list[Any] = []
         self.processes: list[Any] = []
         self._pending: str | None = None
+        if p:  # worker 0, in this process: answered first, while the children step theirs
+            self.parent_pipes.append(
+                InlineWorker(
+                    0, list(range(p)), env_fns[:p], shm, self.num_envs, self.autoreset_mode
+                )  # fmt: skip
+            )
         with clear_mpi_env_vars():
-            for w, sl in enumerate(self.slices):
+            for w, sl in enumerate(self.slices[1 if p else 0 :], start=1 if p else 0):
                 parent_pipe, child_pipe = ctx.Pipe()
                 process = ctx.Process(
                     target=run_worker,
@@ -123,6 +139,7 @@ class BatchedAsyncVectorEnv(VectorEnv):
                         child_pipe,
                         parent_pipe,
                         shm,
+                        self.num_envs,
                         self.autoreset_mode,
                     ),
                 )
@@ -314,7 +331,7 @@ class BatchedAsyncVectorEnv(VectorEnv):
     def __repr__(self) -> str:
         return (
             f"BatchedAsyncVectorEnv(num_envs={self.num_envs}, "
-            f"envs_per_worker={self.envs_per_worker})"
+            f"envs_per_worker={self.envs_per_worker}, parent_envs={self.parent_envs})"
         )
 
     # -- internals -----------------------------------------------------------------------------

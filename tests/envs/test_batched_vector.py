@@ -103,3 +103,30 @@ def test_close_joins_every_worker():
     assert multiprocessing.active_children() == []
     with pytest.raises(gym.error.ClosedEnvironmentError):
         vec.step(vec.action_space.sample())
+
+
+def test_envs_stepped_in_the_parent_match_gymnasium_async_bit_for_bit():
+    ref = _rollout(gym.make_vec(ENV_ID, num_envs=4, vectorization_mode="async", **KWARGS), 60)
+    vec = make_batched_vec(ENV_ID, 4, 2, vector_kwargs={"parent_envs": 2}, **KWARGS)
+    assert [s.stop - s.start for s in vec.slices] == [2, 2] and len(vec.processes) == 1
+    assert same(ref, _rollout(vec, 60))
+    alone = make_batched_vec(ENV_ID, 2, 1, vector_kwargs={"parent_envs": 2}, **KWARGS)
+    assert alone.processes == [] and alone.get_attr("num_pedestrians") == (5, 5)
+    alone.close()
+    with pytest.raises(ValueError, match="parent_envs"):
+        make_batched_vec(ENV_ID, 2, 1, vector_kwargs={"parent_envs": 3}, **KWARGS)
+
+
+def test_an_error_in_a_parent_env_names_it_too():
+    def good():
+        return gym.make(ENV_ID, num_pedestrians=0)
+
+    def bad():
+        return _FailsOnStep(gym.make(ENV_ID, num_pedestrians=0))
+
+    vec = BatchedAsyncVectorEnv([good, bad, good], envs_per_worker=1, parent_envs=2)
+    vec.reset(seed=0)
+    with pytest.raises(ArithmeticError, match=r"env 1 \(worker 0\): ArithmeticError: boom"):
+        vec.step(vec.action_space.sample())
+    vec.close()
+    assert multiprocessing.active_children() == []
