@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# Retrain CrowdSurfer on the privileged expert's data (issue 20, item 2) and compare candidates.
+#
+#     bash scripts/retrain_crowdsurfer.sh            # from the checkout, after `pip install .`
+#
+# Every step resumes: the training scripts continue from their checkpoints, the evaluations
+# from their results folders (--resume), so rerunning after an interruption continues.
+# Candidates differ in the number of latent codes L (2, shipped so far, and 4); each pair of
+# trainings runs side by side on one thread each (this machine has two cores). Nothing here
+# touches the shipped weights: candidates are written under $OUT and copied by hand.
+#
+# Held-out evaluation: seeds 100-102 (the experiments use 0-4), Cumberland and Lobby at 35 and
+# 55 pedestrians with the global plan, each candidate paired against the shipped weights.
+set -euo pipefail
+
+PY=${PY:-python}
+DATA=${DATA:-data/crowdsurfer_oracle}
+OUT=${OUT:-runs/crowdsurfer_retrain}
+LATENTS=${LATENTS:-"2 4"}
+mkdir -p "$OUT"
+# The package's modules, not the checkout's folders (which shadow them when run from here).
+REPO=$(pwd)
+cd /tmp
+
+# 1. VQ-VAE per L (about 5 min each on two threads with the first data set).
+for L in $LATENTS; do
+    $PY -m crowdnav_bench.planners.crowdsurfer.train_vqvae --data "$REPO/$DATA" \
+        --out-dir "$REPO/$OUT" --num-latents "$L" --tag "_L$L" --threads 1 \
+        > "$REPO/$OUT/vqvae_L$L.log" 2>&1 &
+done
+wait
+
+# 2. Perception net + PixelCNN per L, each writing a candidate weight file.
+for L in $LATENTS; do
+    $PY -m crowdnav_bench.planners.crowdsurfer.train_pixelcnn --data "$REPO/$DATA" \
+        --out-dir "$REPO/$OUT" --vqvae-tag "_L$L" --tag "_L$L" --threads 1 \
+        --weights "$REPO/$OUT/crowdsurfer_L$L.pt" > "$REPO/$OUT/pixelcnn_L$L.log" 2>&1 &
+done
+wait
+
+# 3. Latency of the candidates (one thread; target: total median <= 25 ms).
+for L in $LATENTS; do
+    $PY "$REPO/benchmarks/bench_crowdsurfer.py" --weights "$REPO/$OUT/crowdsurfer_L$L.pt" \
+        | tee "$REPO/$OUT/latency_L$L.txt"
+done
+
+# 4. Held-out evaluation, the shipped weights first, then each candidate paired against them.
+evaluate() {  # name, extra crowdnav-eval arguments...
+    local name=$1
+    shift
+    local resume=()
+    [ -f "$REPO/$OUT/eval_$name/sweep.json" ] && resume=(--resume)
+    $PY -c 'import sys; from crowdnav_bench.eval.cli import main; sys.exit(main())' \
+        --planner crowdsurfer --world cumberland,lobby --peds 35,55 --seeds 3 \
+        --first-seed 100 --workers 2 --no-progress --out "$REPO/$OUT/eval_$name" \
+        "${resume[@]}" "$@"
+}
+evaluate shipped
+for L in $LATENTS; do
+    evaluate "L$L" --planner-option "weights=\"$REPO/$OUT/crowdsurfer_L$L.pt\""
+    $PY -m crowdnav_bench.eval.compare "$REPO/$OUT/eval_L$L" "$REPO/$OUT/eval_shipped" \
+        | tee "$REPO/$OUT/compare_L$L.txt"
+done
