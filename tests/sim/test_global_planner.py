@@ -188,8 +188,10 @@ def test_astar_paths_are_the_same_with_numba_compiling_for_a_generic_cpu(tmp_pat
 
     def digest(extra: dict) -> str:
         env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "-".join(extra) or "host"), **extra)
-        out = subprocess.run([sys.executable, "-c", _PATHS_SCRIPT], env=env, check=True,
+        # from a scratch folder: the checkout's crowdnav_bench/ would shadow the installed one
+        out = subprocess.run([sys.executable, "-c", _PATHS_SCRIPT], env=env, cwd=tmp_path,
                              capture_output=True, text=True)  # fmt: skip
+        assert out.returncode == 0, out.stderr
         return out.stdout.strip()
 
     assert digest({}) == digest({"NUMBA_CPU_NAME": "generic"})
