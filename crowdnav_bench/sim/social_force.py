@@ -142,6 +142,59 @@ def _interaction(dx, dy, dist, vdx, vdy, lam, gamma, n, n_prime, skip_ratio):
 
 
 @numba.njit(cache=True)
+def _pair_forces(pos, vel, cutoff, lam, gamma, n, n_prime, skip_ratio, pair):
+    """pair[i, j] (j > i): `_interaction`'s force on i from j, the same operations on the same
+    values, in three passes. The geometry pass keeps the pairs that interact; then every
+    atan2, then every exp, each pass over independent pairs. One pair's atan2 and exp are
+    long chains of dependent multiply-adds (no fused ones: see fpmath), so computed pair after
+    pair they mostly wait on each other, while independent pairs in a loop overlap."""
+    count = pos.shape[0]
+    m = count * (count - 1) // 2
+    rows = np.empty(m, dtype=np.int64)
+    cols = np.empty(m, dtype=np.int64)
+    unit = np.empty((m, 2))
+    dists = np.empty(m)
+    bs = np.empty(m)
+    sin_arg = np.empty(m)
+    cos_arg = np.empty(m)
+    k = 0
+    for i in range(count):
+        px, py, vx, vy = pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1]
+        for j in range(i + 1, count):
+            pair[i, j, 0], pair[i, j, 1] = 0.0, 0.0
+            dx, dy = pos[j, 0] - px, pos[j, 1] - py
+            dist = math.sqrt(dx * dx + dy * dy)
+            if dist > cutoff or dist < 1e-9:
+                continue
+            ex, ey = dx / dist, dy / dist
+            ix, iy = lam * (vx - vel[j, 0]) + ex, lam * (vy - vel[j, 1]) + ey
+            length = math.sqrt(ix * ix + iy * iy)
+            if length < 1e-12:
+                continue
+            b = gamma * length
+            if dist > skip_ratio * b:  # exp(-dist / b) below the threshold: no measurable push
+                continue
+            ix, iy = ix / length, iy / length
+            rows[k], cols[k] = i, j
+            unit[k, 0], unit[k, 1] = ix, iy
+            dists[k], bs[k] = dist, b
+            sin_arg[k], cos_arg[k] = ix * ey - iy * ex, ix * ex + iy * ey
+            k += 1
+    theta = np.empty(k)
+    for q in range(k):
+        theta[q] = fp_atan2(sin_arg[q], cos_arg[q])
+    for q in range(k):
+        dist, b, t = dists[q], bs[q], theta[q]
+        sign = 0.0 if t == 0.0 else (1.0 if t > 0.0 else -1.0)
+        amount_v = -fp_exp(-dist / b - (n_prime * b * t) ** 2)
+        amount_a = -sign * fp_exp(-dist / b - (n * b * t) ** 2)
+        ix, iy = unit[q, 0], unit[q, 1]
+        i, j = rows[q], cols[q]
+        pair[i, j, 0] = amount_v * ix - amount_a * iy
+        pair[i, j, 1] = amount_v * iy + amount_a * ix
+
+
+@numba.njit(cache=True)
 def _closest_static(px, py, grid_origin, cell_size, nx, ny, starts, indices, edges, discs):
     """Offset (from the surface to the point) and distance of the nearest static surface."""
     cx = min(max(int((px - grid_origin[0]) / cell_size), 0), nx - 1)
@@ -186,9 +239,11 @@ def social_force_velocities(
     out = np.empty_like(vel)
     # pair[i, j] (j > i): the force on i from j, computed once per pair. The force on j from i is
     # its exact negation (every input of `_interaction` flips sign, rounding is symmetric), so row
-    # j subtracts it; each person still sums over j = 0, 1, ... in index order, and a skipped
-    # pair adds an exact zero (sx is never -0.0), so the sums are bit-identical to a full loop.
+    # j subtracts it; each person still sums over j = 0, 1, ... in index order, and a pair that
+    # does not interact adds an exact zero (sx is never -0.0), so the sums are bit-identical to a
+    # full loop.
     pair = np.empty((count, count, 2))
+    _pair_forces(pos, vel, cutoff, lam, gamma, n, n_prime, skip, pair)
     for i in range(count):
         px, py, vx, vy = pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1]
         ax = f_des * (v0[i] * goal_dir[i, 0] - vx) / tau
@@ -198,17 +253,8 @@ def social_force_velocities(
             sx -= pair[j, i, 0]
             sy -= pair[j, i, 1]
         for j in range(i + 1, count):
-            dx, dy = pos[j, 0] - px, pos[j, 1] - py
-            dist = math.sqrt(dx * dx + dy * dy)
-            if dist > cutoff or dist < 1e-9:
-                pair[i, j, 0], pair[i, j, 1] = 0.0, 0.0
-                continue
-            fx, fy = _interaction(
-                dx, dy, dist, vx - vel[j, 0], vy - vel[j, 1], lam, gamma, n, n_prime, skip
-            )
-            pair[i, j, 0], pair[i, j, 1] = fx, fy
-            sx += fx
-            sy += fy
+            sx += pair[i, j, 0]
+            sy += pair[i, j, 1]
         rdx, rdy = robot_pos[0] - px, robot_pos[1] - py
         robot_dist = math.sqrt(rdx * rdx + rdy * rdy)
         if as_agent:
