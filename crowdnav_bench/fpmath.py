@@ -43,6 +43,9 @@ _EXP = tuple(1.0 / math.factorial(k) for k in range(14, -1, -1))
 _SIN = tuple((-1.0) ** j / math.factorial(2 * j + 1) for j in range(9, -1, -1))
 _COS = tuple((-1.0) ** j / math.factorial(2 * j) for j in range(10, -1, -1))
 _ATAN = tuple((-1.0) ** j / (2 * j + 1) for j in range(22, -1, -1))
+_EXP_ARRAY = np.array(_EXP)
+_ATAN_ARRAY = np.array(_ATAN)
+_EXP_FAST = (-708.0, 709.0)  # where exp_into's 2**n is a normal number and no branch is needed
 
 
 @numba.njit(cache=True)
@@ -144,10 +147,74 @@ def atan2(y, x):
     return math.copysign(a, y)
 
 
+# The array versions below give the same bits as the scalar functions, element by element, but
+# run each step of a series over the whole array before the next step (one loop per Horner
+# term). The scalar series is a chain of dependent multiply-adds, slow one element at a time;
+# a loop over independent elements is vectorised by LLVM, and + - * / are exact in every SIMD
+# lane, so the lanes give the scalar code's bits. Branches become selects between values both
+# computed the scalar way; inputs the branch-free path does not cover go through the scalar
+# function afterwards. error_model="numpy": no zero-division checks, whose branches would keep
+# the loops scalar (no element divides by zero on the paths whose result is kept).
+
+
+@numba.njit(cache=True, error_model="numpy")
+def exp_into(x, out):
+    """out[i] = exp(x[i]) for 1-D float64 arrays, bit for bit."""
+    k = x.size
+    r = np.empty(k)
+    n = np.empty(k, dtype=np.int64)
+    lo, hi = _EXP_FAST
+    for i in range(k):
+        xi = min(max(x[i], lo), hi)  # outside: recomputed below
+        ni = math.floor(xi * _INV_LN2 + 0.5)
+        n[i] = ni
+        r[i] = (xi - ni * _LN2_HI) - ni * _LN2_LO
+    p = np.zeros(k)
+    for c in _EXP_ARRAY:
+        for i in range(k):
+            p[i] = p[i] * r[i] + c
+    scale = ((n + 1023) << 52).view(np.float64)  # 2**n exactly, as ldexp scales
+    for i in range(k):
+        out[i] = p[i] * scale[i]
+    for i in range(k):
+        if not lo <= x[i] <= hi:  # NaN too
+            out[i] = exp(x[i])
+
+
+@numba.njit(cache=True, error_model="numpy")
+def atan2_into(y, x, out):
+    """out[i] = atan2(y[i], x[i]) for 1-D float64 arrays of one size, bit for bit."""
+    k = y.size
+    u = np.empty(k)
+    u2 = np.empty(k)
+    swap = np.empty(k, dtype=np.bool_)
+    big = np.empty(k, dtype=np.bool_)
+    for i in range(k):
+        ax, ay = abs(x[i]), abs(y[i])
+        sw = ay > ax
+        t = (ax / ay) if sw else (ay / ax)
+        b = t > _TAN_PI8
+        v = ((t - 1.0) / (t + 1.0)) if b else t
+        swap[i], big[i], u[i], u2[i] = sw, b, v, v * v
+    p = np.zeros(k)
+    for c in _ATAN_ARRAY:
+        for i in range(k):
+            p[i] = p[i] * u2[i] + c
+    for i in range(k):
+        a = u[i] * p[i]
+        a = (_PIO4_HI + (a + _PIO4_LO)) if big[i] else a
+        a = (_PIO2_HI - (a - _PIO2_LO)) if swap[i] else a
+        a = (_PI_HI - (a - _PI_LO)) if x[i] < 0.0 else a
+        out[i] = math.copysign(a, y[i])
+    for i in range(k):
+        ax, ay = abs(x[i]), abs(y[i])
+        if not (0.0 < ax < math.inf and ay < math.inf):  # zeros, infinities, NaN
+            out[i] = atan2(y[i], x[i])
+
+
 @numba.njit(cache=True)
 def _exp_flat(x, out):
-    for i in range(x.size):
-        out[i] = exp(x[i])
+    exp_into(x, out)
 
 
 @numba.njit(cache=True)
@@ -158,8 +225,7 @@ def _sincos_flat(x, s, c):
 
 @numba.njit(cache=True)
 def _atan2_flat(y, x, out):
-    for i in range(y.size):
-        out[i] = atan2(y[i], x[i])
+    atan2_into(y, x, out)
 
 
 def _flat(x: np.ndarray) -> np.ndarray:

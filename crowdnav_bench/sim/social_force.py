@@ -39,6 +39,7 @@ import numba
 import numpy as np
 
 from crowdnav_bench.fpmath import atan2 as fp_atan2
+from crowdnav_bench.fpmath import atan2_into, exp_into
 from crowdnav_bench.fpmath import exp as fp_exp
 from crowdnav_bench.sim.config import CrowdConfig
 from crowdnav_bench.world.geometry import StaticGeometry
@@ -144,10 +145,9 @@ def _interaction(dx, dy, dist, vdx, vdy, lam, gamma, n, n_prime, skip_ratio):
 @numba.njit(cache=True)
 def _pair_forces(pos, vel, cutoff, lam, gamma, n, n_prime, skip_ratio, pair):
     """pair[i, j] (j > i): `_interaction`'s force on i from j, the same operations on the same
-    values, in three passes. The geometry pass keeps the pairs that interact; then every
-    atan2, then every exp, each pass over independent pairs. One pair's atan2 and exp are
-    long chains of dependent multiply-adds (no fused ones: see fpmath), so computed pair after
-    pair they mostly wait on each other, while independent pairs in a loop overlap."""
+    values, in passes: the geometry pass keeps the pairs that interact, then every atan2, then
+    every exp, through fpmath's array versions (the scalar functions' bits, vectorised across
+    pairs: one pair's atan2 or exp is a long chain of dependent multiply-adds)."""
     count = pos.shape[0]
     m = count * (count - 1) // 2
     rows = np.empty(m, dtype=np.int64)
@@ -181,13 +181,19 @@ def _pair_forces(pos, vel, cutoff, lam, gamma, n, n_prime, skip_ratio, pair):
             sin_arg[k], cos_arg[k] = ix * ey - iy * ex, ix * ex + iy * ey
             k += 1
     theta = np.empty(k)
-    for q in range(k):
-        theta[q] = fp_atan2(sin_arg[q], cos_arg[q])
+    atan2_into(sin_arg[:k], cos_arg[:k], theta)
+    along, across = np.empty(k), np.empty(k)  # exponents of the velocity and angular parts
     for q in range(k):
         dist, b, t = dists[q], bs[q], theta[q]
+        along[q] = -dist / b - (n_prime * b * t) ** 2
+        across[q] = -dist / b - (n * b * t) ** 2
+    exp_into(along, along)
+    exp_into(across, across)
+    for q in range(k):
+        t = theta[q]
         sign = 0.0 if t == 0.0 else (1.0 if t > 0.0 else -1.0)
-        amount_v = -fp_exp(-dist / b - (n_prime * b * t) ** 2)
-        amount_a = -sign * fp_exp(-dist / b - (n * b * t) ** 2)
+        amount_v = -along[q]
+        amount_a = -sign * across[q]
         ix, iy = unit[q, 0], unit[q, 1]
         i, j = rows[q], cols[q]
         pair[i, j, 0] = amount_v * ix - amount_a * iy
