@@ -120,12 +120,6 @@ class BatchedAsyncVectorEnv(VectorEnv):
         self.parent_pipes: list[Any] = []
         self.processes: list[Any] = []
         self._pending: str | None = None
-        if p:  # worker 0, in this process: answered first, while the children step theirs
-            self.parent_pipes.append(
-                InlineWorker(
-                    0, list(range(p)), env_fns[:p], shm, self.num_envs, self.autoreset_mode
-                )  # fmt: skip
-            )
         with clear_mpi_env_vars():
             for w, sl in enumerate(self.slices[1 if p else 0 :], start=1 if p else 0):
                 parent_pipe, child_pipe = ctx.Pipe()
@@ -148,6 +142,10 @@ class BatchedAsyncVectorEnv(VectorEnv):
                 process.daemon = daemon
                 process.start()
                 child_pipe.close()
+        if p:  # worker 0, in this process, made while the children make theirs; answered first
+            inline = InlineWorker(0, list(range(p)), env_fns[:p], shm, self.num_envs,
+                                  self.autoreset_mode)  # fmt: skip
+            self.parent_pipes.insert(0, inline)
         try:
             self._check_spaces()  # also the first answer: a worker that failed to make an env
         except BaseException:
