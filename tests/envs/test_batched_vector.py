@@ -130,3 +130,10 @@ def test_an_error_in_a_parent_env_names_it_too():
         vec.step(vec.action_space.sample())
     vec.close()
     assert multiprocessing.active_children() == []
+
+    def broken():
+        raise OSError("cannot make this env")
+
+    with pytest.raises(OSError, match=r"env 1 \(worker 0\): OSError: cannot make this env"):
+        BatchedAsyncVectorEnv([good, broken, good], envs_per_worker=1, parent_envs=2)
+    assert multiprocessing.active_children() == []
