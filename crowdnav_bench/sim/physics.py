@@ -177,6 +177,10 @@ class PhysicsWorld:
         self._rows = np.array([row_of[i] for i in wanted], dtype=np.int64)
         self._num_rows = len(ids)
         self._table = np.zeros((self._num_rows, 2))
+        # Rows in order (pymunk lists bodies as they were added): slices instead of fancy indexing.
+        self._robot_row = first = int(self._rows[0])
+        in_order = np.array_equal(self._rows, np.arange(first, first + len(self._rows)))
+        self._ped_rows = slice(first + 1, first + len(self._rows)) if in_order else self._rows[1:]
 
     def move_pedestrians(self, indices: np.ndarray, positions: np.ndarray) -> None:
         """Teleport some pedestrians (people re-entering at a spawn area), at rest."""
@@ -198,34 +202,34 @@ class PhysicsWorld:
         self._buffer.clear()
         pb.get_space_bodies(self.space, _STATE, self._buffer)
         rows = np.frombuffer(self._buffer.float_buf(), dtype=np.float64).reshape(-1, 4)
-        state = rows[self._rows[1:]]
+        state = rows[self._ped_rows]
         return state[:, :2].copy(), state[:, 2:].copy()
 
     def set_velocities(self, ped_velocity: np.ndarray, robot_velocity) -> None:
         """Write the robot's and every pedestrian's velocity in one batch call."""
         table = self._table  # every row is rewritten: _rows covers the robot and all people
-        table[self._rows[0]] = robot_velocity
-        table[self._rows[1:]] = ped_velocity
+        table[self._robot_row] = robot_velocity
+        table[self._ped_rows] = ped_velocity
         self._update.set_float_buf(table.tobytes())
         pb.set_space_bodies(self.space, pb.BodyFields.VELOCITY, self._update)
 
 
 @numba.njit(cache=True)
 def swept_hits_static(
-    p0, p1, radius, grid_origin, cell_size, nx, ny, starts, indices, edges, discs
+    x0, y0, x1, y1, radius, grid_origin, cell_size, nx, ny, starts, indices, edges, discs
 ):
-    """Whether a disc of `radius` moving from p0 to p1 touches any static surface."""
-    mx, my = 0.5 * (p0[0] + p1[0]), 0.5 * (p0[1] + p1[1])
+    """Whether a disc of `radius` moving from (x0, y0) to (x1, y1) touches any static surface."""
+    mx, my = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
     cx = min(max(int((mx - grid_origin[0]) / cell_size), 0), nx - 1)
     cy = min(max(int((my - grid_origin[1]) / cell_size), 0), ny - 1)
     cell = cx * ny + cy
     for k in range(starts[cell], starts[cell + 1]):
         e = indices[k]
-        if _segment_distance(p0[0], p0[1], p1[0], p1[1], edges[e, 0], edges[e, 1], edges[e, 2],
+        if _segment_distance(x0, y0, x1, y1, edges[e, 0], edges[e, 1], edges[e, 2],
                              edges[e, 3]) < radius:  # fmt: skip
             return True
     for k in range(discs.shape[0]):
-        d = _point_segment(discs[k, 0], discs[k, 1], p0[0], p0[1], p1[0], p1[1])
+        d = _point_segment(discs[k, 0], discs[k, 1], x0, y0, x1, y1)
         if d < radius + discs[k, 2]:
             return True
     return False
@@ -261,7 +265,7 @@ def _segment_distance(ax, ay, bx, by, cx, cy, dx, dy):
 def robot_sweep_hits(grid: EdgeGrid, p0, p1, radius: float) -> bool:
     return bool(
         swept_hits_static(
-            np.asarray(p0, dtype=np.float64), np.asarray(p1, dtype=np.float64), radius,
+            float(p0[0]), float(p0[1]), float(p1[0]), float(p1[1]), radius,
             grid.origin, grid.cell_size, grid.shape[0], grid.shape[1], grid.starts,
             grid.indices, grid.edges, grid.discs,
         )

@@ -33,6 +33,10 @@ class RobotState:
 
 def clip_command(cmd, cfg: RobotConfig) -> tuple[float, float]:
     """Validate a (v, omega) command and clip it to the robot's limits."""
+    if type(cmd) is np.ndarray and cmd.shape == (2,) and cmd.dtype.kind == "f":
+        v, omega = float(cmd[0]), float(cmd[1])  # a policy's action: the checks below in short
+        if math.isfinite(v) and math.isfinite(omega):
+            return min(max(v, cfg.v_min), cfg.v_max), min(max(omega, -cfg.omega_max), cfg.omega_max)
     try:
         raw = np.asarray(cmd)
     except (TypeError, ValueError):
