@@ -11,6 +11,13 @@
 #
 # Held-out evaluation: seeds 100-102 (the experiments use 0-4), Cumberland and Lobby at 35 and
 # 55 pedestrians with the global plan, each candidate paired against the shipped weights.
+#
+# VQ_ARGS, PIXELCNN_ARGS and EVAL_ARGS add arguments to each step (a single-valued option given
+# again overrides; crowdnav-eval's --world and --peds add values instead). A smoke run of the
+# whole script (about 3 minutes):
+#   OUT=/tmp/cs_smoke LATENTS=2 VQ_ARGS="--epochs 1 --train-fraction 0.05" \
+#   PIXELCNN_ARGS="--epochs 1 --train-fraction 0.02 --val-scenes 20 --val-best-of 5" \
+#   EVAL_ARGS="--goals 1 --seeds 1" bash scripts/retrain_crowdsurfer.sh
 set -euo pipefail
 
 PY=${PY:-python}
@@ -18,30 +25,33 @@ DATA=${DATA:-data/crowdsurfer_oracle}
 OUT=${OUT:-runs/crowdsurfer_retrain}
 LATENTS=${LATENTS:-"2 4"}
 mkdir -p "$OUT"
-# The package's modules, not the checkout's folders (which shadow them when run from here).
+OUT=$(realpath "$OUT")
+DATA=$(realpath "$DATA")
 REPO=$(pwd)
+# The package's modules, not the checkout's folders (which shadow them when run from here).
 cd /tmp
 
 # 1. VQ-VAE per L (about 5 min each on two threads with the first data set).
 for L in $LATENTS; do
-    $PY -m crowdnav_bench.planners.crowdsurfer.train_vqvae --data "$REPO/$DATA" \
-        --out-dir "$REPO/$OUT" --num-latents "$L" --tag "_L$L" --threads 1 \
-        > "$REPO/$OUT/vqvae_L$L.log" 2>&1 &
+    $PY -m crowdnav_bench.planners.crowdsurfer.train_vqvae --data "$DATA" \
+        --out-dir "$OUT" --num-latents "$L" --tag "_L$L" --threads 1 ${VQ_ARGS:-} \
+        > "$OUT/vqvae_L$L.log" 2>&1 &
 done
 wait
 
 # 2. Perception net + PixelCNN per L, each writing a candidate weight file.
 for L in $LATENTS; do
-    $PY -m crowdnav_bench.planners.crowdsurfer.train_pixelcnn --data "$REPO/$DATA" \
-        --out-dir "$REPO/$OUT" --vqvae-tag "_L$L" --tag "_L$L" --threads 1 \
-        --weights "$REPO/$OUT/crowdsurfer_L$L.pt" > "$REPO/$OUT/pixelcnn_L$L.log" 2>&1 &
+    $PY -m crowdnav_bench.planners.crowdsurfer.train_pixelcnn --data "$DATA" \
+        --out-dir "$OUT" --vqvae-tag "_L$L" --tag "_L$L" --threads 1 \
+        --weights "$OUT/crowdsurfer_L$L.pt" ${PIXELCNN_ARGS:-} \
+        > "$OUT/pixelcnn_L$L.log" 2>&1 &
 done
 wait
 
 # 3. Latency of the candidates (one thread; target: total median <= 25 ms).
 for L in $LATENTS; do
-    $PY "$REPO/benchmarks/bench_crowdsurfer.py" --weights "$REPO/$OUT/crowdsurfer_L$L.pt" \
-        | tee "$REPO/$OUT/latency_L$L.txt"
+    $PY "$REPO/benchmarks/bench_crowdsurfer.py" --weights "$OUT/crowdsurfer_L$L.pt" \
+        | tee "$OUT/latency_L$L.txt"
 done
 
 # 4. Held-out evaluation, the shipped weights first, then each candidate paired against them.
@@ -49,15 +59,15 @@ evaluate() {  # name, extra crowdnav-eval arguments...
     local name=$1
     shift
     local resume=()
-    [ -f "$REPO/$OUT/eval_$name/sweep.json" ] && resume=(--resume)
+    [ -f "$OUT/eval_$name/sweep.json" ] && resume=(--resume)
     $PY -c 'import sys; from crowdnav_bench.eval.cli import main; sys.exit(main())' \
         --planner crowdsurfer --world cumberland,lobby --peds 35,55 --seeds 3 \
-        --first-seed 100 --workers 2 --no-progress --out "$REPO/$OUT/eval_$name" \
-        "${resume[@]}" "$@"
+        --first-seed 100 --workers 2 --no-progress --out "$OUT/eval_$name" \
+        "${resume[@]}" "$@" ${EVAL_ARGS:-}
 }
 evaluate shipped
 for L in $LATENTS; do
-    evaluate "L$L" --planner-option "weights=\"$REPO/$OUT/crowdsurfer_L$L.pt\""
-    $PY -m crowdnav_bench.eval.compare "$REPO/$OUT/eval_L$L" "$REPO/$OUT/eval_shipped" \
-        | tee "$REPO/$OUT/compare_L$L.txt"
+    evaluate "L$L" --planner-option "weights=\"$OUT/crowdsurfer_L$L.pt\""
+    $PY -m crowdnav_bench.eval.compare "$OUT/eval_L$L" "$OUT/eval_shipped" \
+        | tee "$OUT/compare_L$L.txt"
 done

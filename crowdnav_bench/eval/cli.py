@@ -176,6 +176,12 @@ def validate(options: dict[str, Any], workers: int) -> dict[str, Any]:
             raise UsageError(f"--{name} is empty")
     if "all" in options["world"]:
         options["world"] = list(BUILTIN_WORLDS)
+    for name in ("planner", "world", "peds"):
+        seen = set()
+        for value in options[name]:
+            if value in seen:  # the same runs twice: one record each would be stored twice
+                raise UsageError(f"--{name} gives {value!r} twice")
+            seen.add(value)
     for n in options["peds"]:
         if not 0 <= n <= MAX_PEDS:
             raise UsageError(f"--peds {n} is out of range 0..{MAX_PEDS}")

@@ -47,6 +47,18 @@ def test_other_bad_numbers_and_options(capsys, crowd_world):
     fails_with(capsys, ["--record", "x.txt"], ".rrd")
 
 
+def test_a_value_given_twice_is_refused(capsys, crowd_world, tmp_path):
+    """Repeated or comma-separated options add up; the same value twice would run (and store)
+    the same runs twice."""
+    out = str(tmp_path / "out")
+    fails_with(capsys, ["--world", crowd_world, "--world", crowd_world, "--out", out],
+               "--world gives", "twice")  # fmt: skip
+    fails_with(capsys, ["--world", crowd_world, "--peds", "3,3", "--out", out], "--peds gives 3")
+    fails_with(capsys, ["--world", crowd_world, "--planner", "dwa,dwa", "--out", out],
+               "--planner gives 'dwa' twice")  # fmt: skip
+    assert not (tmp_path / "out").exists()
+
+
 def test_unwritable_out(capsys, crowd_world, tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
