@@ -3,6 +3,7 @@
     python benchmarks/bench_drl_vo.py                  # latency + networks + throughput
     python benchmarks/bench_drl_vo.py --skip-training  # latency and networks only
     python benchmarks/bench_drl_vo.py --skip-latency --update-threads 1,2  # PPO update threads
+    python benchmarks/bench_drl_vo.py --skip-latency --vec 2/0/0,8/4/0,8/4/4  # vector envs
 
 Latency is the planner's whole ``act`` (preprocessing + network + action scaling) on real
 observations of Lobby with 55 pedestrians, after a warm-up; target <= 5 ms median. Each
@@ -91,20 +92,25 @@ def bench_latency(steps: int, weights: str | None) -> None:
           f"p95 {p95:.2f} ms; preprocessing alone median {prep_median:.2f} ms")  # fmt: skip
 
 
-def bench_training(updates: int, update_threads: int) -> None:
+def bench_training(updates: int, update_threads: int, vec: str) -> None:
+    """One short PPO run; ``vec`` is "N/K/P": N envs, K per batched worker (0: SB3's
+    SubprocVecEnv, one per process), P of them in the training process. Updates stay 4096
+    samples (n_steps = 4096 / N)."""
     from crowdnav_bench.baselines.drl_vo.train import TrainSettings, train
 
+    n, k, p = (int(v) for v in vec.split("/"))
     with tempfile.TemporaryDirectory() as out:
         s = TrainSettings(warm_start="none", out_dir=out, validate_every=0,
-                          update_threads=update_threads)  # fmt: skip
+                          update_threads=update_threads, num_envs=n, n_steps=4096 // n,
+                          envs_per_worker=k, parent_envs=p)  # fmt: skip
         steps = s.n_steps * s.num_envs * updates
         t = time.perf_counter()
         train(replace(s, total_timesteps=steps))
         wall = time.perf_counter() - t
-    print(f"PPO training ({s.num_envs} envs, {s.n_steps * s.num_envs} steps x {s.n_epochs} "
+    kind = f"batched, {k} per worker, {p} in this process" if k else "SubprocVecEnv"
+    print(f"PPO training ({n} envs, {kind}; {s.n_steps * s.num_envs} steps x {s.n_epochs} "
           f"epochs per update, {s.network} network, {update_threads} update thread(s)): "
-          f"{steps / wall:.0f} env steps/s "
-          f"over {updates} updates, start-up included")  # fmt: skip
+          f"{steps / wall:.0f} env steps/s over {updates} updates, start-up included")  # fmt: skip
 
 
 def main() -> None:
@@ -115,14 +121,18 @@ def main() -> None:
     parser.add_argument("--skip-training", action="store_true")
     parser.add_argument("--skip-latency", action="store_true")
     parser.add_argument(
-        "--update-threads", default="1", help="thread counts for the PPO update, run in turn"
+        "--update-threads", default="2", help="thread counts for the PPO update, run in turn"
     )
+    parser.add_argument("--vec", default="2/0/0",
+                        help="comma-separated N/K/P: N envs, K per batched worker (0: SB3's "
+                             "SubprocVecEnv), P in the training process")  # fmt: skip
     args = parser.parse_args()
     if not args.skip_latency:
         bench_all_latency(args)
     if not args.skip_training:
-        for threads in [int(v) for v in args.update_threads.split(",")]:
-            bench_training(args.updates, threads)
+        for vec in args.vec.split(","):
+            for threads in [int(v) for v in args.update_threads.split(",")]:
+                bench_training(args.updates, threads, vec)
 
 
 def bench_all_latency(args) -> None:

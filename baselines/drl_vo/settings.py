@@ -38,6 +38,11 @@ class TrainSettings:
     # pedestrian contact ending the episode), and the default changed under them on 2026-12-18.
     robot_reaction: str = "attentive"
     num_envs: int = 2  # one worker process per core
+    # 0: SB3's SubprocVecEnv, one env per process (the shipped weights); K > 0: the benchmark's
+    # batched vector env (vec_env.BatchedVecEnv), K envs per worker process, the first
+    # `parent_envs` of them stepped in the training process meanwhile
+    envs_per_worker: int = 0
+    parent_envs: int = 0
     seed: int = 0
     # network
     network: str = "light"  # or "paper" (ResNet-style; about 30x slower per forward pass)
@@ -118,6 +123,13 @@ class TrainSettings:
                 raise ValueError(
                     f"{name} must be one of {', '.join(REACTIONS)}, got {getattr(self, name)!r}"
                 )
+        if self.envs_per_worker < 0 or not 0 <= self.parent_envs <= self.num_envs:
+            raise ValueError(
+                f"envs_per_worker must be >= 0 and parent_envs in [0, num_envs], got "
+                f"{self.envs_per_worker} and {self.parent_envs}"
+            )
+        if self.parent_envs and not self.envs_per_worker:
+            raise ValueError("parent_envs needs envs_per_worker > 0 (the batched vector env)")
         if self.global_search not in SEARCHES:
             raise ValueError(f"global_search must be one of {SEARCHES}, got {self.global_search!r}")
         if self.warm_start not in WARM_STARTS:

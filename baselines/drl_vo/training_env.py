@@ -106,7 +106,11 @@ def make_vec_env(s: TrainSettings, seed: int):
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     factories = [lambda: make_env(s) for _ in range(s.num_envs)]
-    if s.num_envs == 1:
+    if s.envs_per_worker:
+        from .vec_env import BatchedVecEnv
+
+        venv = BatchedVecEnv(factories, s.envs_per_worker, s.parent_envs)
+    elif s.num_envs == 1:
         venv = DummyVecEnv(factories)
     else:
         venv = SubprocVecEnv(factories, start_method="fork")

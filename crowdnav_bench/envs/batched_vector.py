@@ -199,12 +199,17 @@ class BatchedAsyncVectorEnv(VectorEnv):
         self._pending = "reset"
 
     def reset_wait(self, timeout: float | None = None):
-        self._receive_pending("reset", timeout)
-        results = self._gather()
+        obs, per_env = self.reset_wait_per_env(timeout)
         infos: dict[str, Any] = {}
-        for i, info in enumerate(info for worker_infos in results for info in worker_infos):
+        for i, info in enumerate(per_env):
             infos = self._add_info(infos, info, i)
-        return (deepcopy(self.observations) if self.copy else self.observations), infos
+        return obs, infos
+
+    def reset_wait_per_env(self, timeout: float | None = None):
+        """`reset_wait` with the infos as one dict per env (for adapters to other APIs)."""
+        self._receive_pending("reset", timeout)
+        per_env = [info for worker_infos in self._gather() for info in worker_infos]
+        return (deepcopy(self.observations) if self.copy else self.observations), per_env
 
     # -- step ----------------------------------------------------------------------------------
 
@@ -229,17 +234,22 @@ class BatchedAsyncVectorEnv(VectorEnv):
         self._pending = "step"
 
     def step_wait(self, timeout: float | None = None):
+        obs, rewards, terminations, truncations, per_env = self.step_wait_per_env(timeout)
+        infos: dict[str, Any] = {}
+        for i, info in enumerate(per_env):
+            infos = self._add_info(infos, info, i)
+        return obs, rewards, terminations, truncations, infos
+
+    def step_wait_per_env(self, timeout: float | None = None):
+        """`step_wait` with the infos as a list of one dict per env (for adapters to other
+        APIs, such as stable-baselines3's VecEnv)."""
         self._receive_pending("step", timeout)
-        results = self._gather()
-        rewards, terminations, truncations, infos = [], [], [], {}
-        i = 0
-        for worker_rewards, worker_terms, worker_truncs, worker_infos in results:
+        rewards, terminations, truncations, infos = [], [], [], []
+        for worker_rewards, worker_terms, worker_truncs, worker_infos in self._gather():
             rewards += worker_rewards
             terminations += worker_terms
             truncations += worker_truncs
-            for info in worker_infos:
-                infos = self._add_info(infos, info, i)
-                i += 1
+            infos += worker_infos
         return (
             deepcopy(self.observations) if self.copy else self.observations,
             np.array(rewards, dtype=np.float64),
