@@ -46,9 +46,9 @@ def room(
     )
 
 
-def rollout_digest(env_id: str, seed: int = 7, steps: int = 200) -> str:
+def rollout_digest(env_id: str, seed: int = 7, steps: int = 200, **env_kwargs) -> str:
     """SHA-256 of every observation, reward, flag and pose of a seeded random rollout."""
-    env = gym.make(env_id)
+    env = gym.make(env_id, **env_kwargs)
     env.action_space.seed(seed)
     h = hashlib.sha256()
     obs, info = env.reset(seed=seed)

@@ -10,6 +10,7 @@ import os
 import platform
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from kernels import LIBM_NO_FMA, numpy_disable_above_avx2
@@ -19,28 +20,14 @@ pytestmark = pytest.mark.skipif(
     reason="the switches are x86-64 glibc and numpy dispatch names",
 )
 
-_ROLLOUTS = """
-import hashlib
-import numpy as np
-import gymnasium as gym
-import crowdnav_bench  # noqa: F401
-digests = []
-for env_id, kwargs in (("CrowdNav-Lobby-v1", {"num_pedestrians": 55}),
-                       ("CrowdNav-Freiburg-v1", {"num_pedestrians": 35, "global_search": "astar"})):
-    env = gym.make(env_id, **kwargs)
-    env.action_space.seed(3)
-    h = hashlib.sha256()
-    obs, info = env.reset(seed=3)
-    for _ in range(400):
-        for key in sorted(obs):
-            h.update(obs[key].tobytes())
-        h.update(info["pose"].tobytes())
-        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
-        h.update(np.array([reward, terminated, truncated], dtype=np.float64).tobytes())
-        if terminated or truncated:
-            obs, info = env.reset()
-    digests.append(h.hexdigest())
-print(" ".join(digests))
+TESTS = Path(__file__).resolve().parents[1]
+_ROLLOUTS = f"""
+import sys
+sys.path.insert(0, {str(TESTS)!r})
+from helpers import rollout_digest
+print(rollout_digest("CrowdNav-Lobby-v1", seed=3, steps=400, num_pedestrians=55),
+      rollout_digest("CrowdNav-Freiburg-v1", seed=3, steps=400, num_pedestrians=35,
+                     global_search="astar"))
 """
 
 
