@@ -7,10 +7,15 @@
 # from their results folders (--resume), so rerunning after an interruption continues.
 # Candidates differ in the number of latent codes L (2, shipped so far, and 4); each pair of
 # trainings runs side by side on one thread each (this machine has two cores). Nothing here
-# touches the shipped weights: candidates are written under $OUT and copied by hand.
+# touches the shipped weights: candidates are written under $OUT (default
+# planners/crowdsurfer/retrain, committed: checkpoints, curves, candidate weights, logs and the
+# held-out runs) and copied by hand.
 #
 # Held-out evaluation: seeds 100-102 (the experiments use 0-4), Cumberland and Lobby at 35 and
-# 55 pedestrians with the global plan, each candidate paired against the shipped weights.
+# 55 pedestrians without the global plan, each candidate paired against the shipped weights.
+# Without the plan because with it the shipped weights already succeed in 97-100 % of the
+# experiments' trials there, too close to the ceiling to tell candidates apart; without it they
+# reach 46-93 % (README, Table 1).
 #
 # VQ_ARGS, PIXELCNN_ARGS and EVAL_ARGS add arguments to each step (a single-valued option given
 # again overrides; crowdnav-eval's --world and --peds add values instead). A smoke run of the
@@ -22,7 +27,7 @@ set -euo pipefail
 
 PY=${PY:-python}
 DATA=${DATA:-data/crowdsurfer_oracle}
-OUT=${OUT:-runs/crowdsurfer_retrain}
+OUT=${OUT:-planners/crowdsurfer/retrain}
 LATENTS=${LATENTS:-"2 4"}
 mkdir -p "$OUT"
 OUT=$(realpath "$OUT")
@@ -39,11 +44,13 @@ for L in $LATENTS; do
 done
 wait
 
-# 2. Perception net + PixelCNN per L, each writing a candidate weight file.
+# 2. Perception net + PixelCNN per L, each writing a candidate weight file. 8 epochs instead of
+# the script's default 12: this data set is 1.44x the last one, so 8 epochs make about as many
+# gradient steps as 12 did there, and the last prior's validation loss stopped falling at epoch 7.
 for L in $LATENTS; do
     $PY -m crowdnav_bench.planners.crowdsurfer.train_pixelcnn --data "$DATA" \
         --out-dir "$OUT" --vqvae-tag "_L$L" --tag "_L$L" --threads 1 \
-        --weights "$OUT/crowdsurfer_L$L.pt" ${PIXELCNN_ARGS:-} \
+        --weights "$OUT/crowdsurfer_L$L.pt" --epochs 8 ${PIXELCNN_ARGS:-} \
         > "$OUT/pixelcnn_L$L.log" 2>&1 &
 done
 wait
@@ -62,7 +69,7 @@ evaluate() {  # name, extra crowdnav-eval arguments...
     [ -f "$OUT/eval_$name/sweep.json" ] && resume=(--resume)
     $PY -c 'import sys; from crowdnav_bench.eval.cli import main; sys.exit(main())' \
         --planner crowdsurfer --world cumberland,lobby --peds 35,55 --seeds 3 \
-        --first-seed 100 --workers 2 --no-progress --out "$OUT/eval_$name" \
+        --first-seed 100 --no-global-plan --workers 2 --no-progress --out "$OUT/eval_$name" \
         "${resume[@]}" "$@" ${EVAL_ARGS:-}
 }
 evaluate shipped
