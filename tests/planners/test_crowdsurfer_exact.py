@@ -66,10 +66,22 @@ def test_perception_matches_torch_on_real_features(models, scenes):
     assert np.abs(want).max() > 0.1  # the vectors compared are not all zero
 
 
-def test_decoder_matches_torch_for_every_index_pair(models):
+def decoder_test_indices(num_codes: int, num_latents: int) -> np.ndarray:
+    """Every index combination where there are few (L = 2: all 4,096 pairs); for longer codes,
+    every code at every position (the others random) plus 4,096 random combinations."""
+    if num_latents <= 2:
+        grids = np.meshgrid(*[np.arange(num_codes)] * num_latents, indexing="ij")
+        return np.stack(grids, -1).reshape(-1, num_latents)
+    rng = np.random.default_rng(0)
+    idx = rng.integers(0, num_codes, (num_latents * num_codes + 4096, num_latents))
+    for p in range(num_latents):
+        idx[p * num_codes : (p + 1) * num_codes, p] = np.arange(num_codes)
+    return idx
+
+
+def test_decoder_matches_torch_for_every_index(models):
     vqvae = models[0]
-    k = vqvae.num_codes
-    idx = np.stack(np.meshgrid(np.arange(k), np.arange(k), indexing="ij"), -1).reshape(-1, 2)
+    idx = decoder_test_indices(vqvae.num_codes, vqvae.num_latents)
     with torch.inference_mode():
         want = vqvae.decode_indices(torch.from_numpy(idx)).double().numpy()
     got = ExactDecoder(vqvae)(idx[::-1])[::-1]  # out of order: the de-duplication keeps rows
