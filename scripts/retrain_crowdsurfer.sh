@@ -5,7 +5,8 @@
 #
 # Every step resumes: the training scripts continue from their checkpoints, the evaluations
 # from their results folders (--resume), so rerunning after an interruption continues.
-# Candidates differ in the number of latent codes L (2, shipped so far, and 4); each pair of
+# Candidates differ in the number of latent codes L (2, as shipped before, and 4, shipped since
+# 2026-12-19 as weights/crowdsurfer.pt); each pair of
 # trainings runs side by side on one thread each (this machine has two cores). Nothing here
 # touches the shipped weights: candidates are written under $OUT (default
 # planners/crowdsurfer/retrain, committed: checkpoints, curves, candidate weights, logs and the
@@ -44,9 +45,10 @@ for L in $LATENTS; do
 done
 wait
 
-# 2. Perception net + PixelCNN per L, each writing a candidate weight file. 8 epochs instead of
-# the script's default 12: this data set is 1.44x the last one, so 8 epochs make about as many
-# gradient steps as 12 did there, and the last prior's validation loss stopped falling at epoch 7.
+# 2. Perception net + PixelCNN per L, each writing a candidate weight file. 8 epochs (now the
+# script's default; it was 12): this data set is 1.44x the last one, so 8 epochs make about as
+# many gradient steps as 12 did there, and the last prior's validation loss stopped falling at
+# epoch 7.
 for L in $LATENTS; do
     $PY -m crowdnav_bench.planners.crowdsurfer.train_pixelcnn --data "$DATA" \
         --out-dir "$OUT" --vqvae-tag "_L$L" --tag "_L$L" --threads 1 \
@@ -62,6 +64,8 @@ for L in $LATENTS; do
 done
 
 # 4. Held-out evaluation, the shipped weights first, then each candidate paired against them.
+# The committed eval_shipped/ holds the weights shipped before L = 4 (L = 2 on the earlier expert's
+# data, commit d5b9064); a rerun resumes it, a fresh OUT evaluates today's shipped file.
 evaluate() {  # name, extra crowdnav-eval arguments...
     local name=$1
     shift

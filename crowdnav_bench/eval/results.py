@@ -263,7 +263,10 @@ def summary_csv(summary: Mapping[str, Any]) -> str:
     rows = []
     for run in summary["runs"]:
         spec = run["spec"]
-        rows.append({"kind": "run", **_spec_columns(spec), **run["metrics"], **run["timing"],
+        # Sorted: runs read back from trials.jsonl have sorted keys, fresh ones do not, and the
+        # file must not depend on whether the sweep was resumed.
+        rows.append({"kind": "run", **_spec_columns(spec), **dict(sorted(run["metrics"].items())),
+                     **dict(sorted(run["timing"].items())),
                      "config": json.dumps(run.get("config"), sort_keys=True)})  # fmt: skip
     for group in summary["groups"]:
         base = {"planner": group["planner"], "world": group["world"], "peds": group["peds"],

@@ -69,9 +69,13 @@ def run_sweep(
     outcome = SweepOutcome(summary={})
     if resume:
         stored = store.load(specs)
-        started_on = store.read_sweep().get("fingerprint")
+        started = store.read_sweep()
+        started_on = started.get("fingerprint")
         if check_platform(store, specs, stored, mix_platforms):
             outcome.notes.append(f"finishing {store.out} on another platform (--mix-platforms)")
+        # The summary names the versions the sweep started with (sweep.json), not the resuming
+        # checkout's: runs finished earlier were made with those.
+        sweep = {**sweep, "versions": started.get("versions", sweep.get("versions"))}
     else:
         started_on = fingerprint()
         store.start({**sweep, "fingerprint": started_on})

@@ -43,7 +43,7 @@ from .weights import DEFAULT_WEIGHTS, save_weights
 
 @dataclass(frozen=True)
 class PixelcnnSettings:
-    data: str = "data/crowdsurfer"
+    data: str = "data/crowdsurfer_oracle"
     out_dir: str = str(HERE)  # holds checkpoints/ and curves/
     vqvae_tag: str = ""
     tag: str = ""
@@ -51,7 +51,7 @@ class PixelcnnSettings:
     cond_features: int = 128
     channels: int = 64
     layers: int = 5
-    epochs: int = 12
+    epochs: int = 8
     batch_size: int = 128
     lr: float = 1e-3
     weight_decay: float = 1e-5

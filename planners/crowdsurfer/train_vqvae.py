@@ -38,10 +38,10 @@ from .training import (
 
 @dataclass(frozen=True)
 class VqvaeSettings:
-    data: str = "data/crowdsurfer"
+    data: str = "data/crowdsurfer_oracle"
     out_dir: str = str(HERE)  # holds checkpoints/ and curves/
     tag: str = ""
-    num_latents: int = 2
+    num_latents: int = 4
     code_dim: int = 4
     num_codes: int = 64
     hidden: int = 64

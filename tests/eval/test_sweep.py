@@ -86,3 +86,21 @@ def test_a_record_cut_off_mid_write_is_dropped_and_rerun(crowd_world, reference,
     result = run_sweep(specs, ResultsStore(out), meta, resume=True, progress=False)
     assert result.notes and "cut off" in result.notes[0]
     assert deterministic_view(result.summary) == reference
+
+
+def test_a_resumed_sweep_keeps_its_start_versions_and_csv_columns(crowd_world, tmp_path):
+    """Resuming rewrites the summary from trials.jsonl: it must still name the versions the
+    sweep started with and lay out summary.csv as the uninterrupted sweep did."""
+    specs = sweep(crowd_world, seeds=(0,), planners=("pure_pursuit",))
+    out = tmp_path / "resumed"
+
+    def meta(commit):
+        return {"options": {}, "versions": {"git_commit": commit},
+                "runs": [s.to_dict() for s in specs]}  # fmt: skip
+
+    run_sweep(specs, ResultsStore(out), meta("first"), progress=False)
+    fresh_header = (out / "summary.csv").read_text().splitlines()[0]
+    result = run_sweep(specs, ResultsStore(out), meta("later"), resume=True, progress=False)
+    assert result.summary["versions"] == {"git_commit": "first"}
+    assert json.loads((out / "summary.json").read_text())["versions"] == {"git_commit": "first"}
+    assert (out / "summary.csv").read_text().splitlines()[0] == fresh_header

@@ -53,7 +53,8 @@ from crowdnav_bench.planners.crowdsurfer.weights import (
 # unmapped obstacles on the paths, shard 2 more of them and fewer pedestrians.
 TINY = collect.CollectSettings(
     peds=4, shards=1, obstacle_shards=1, obstacles=3, sparse_shards=1, sparse_obstacles=4,
-    sparse_peds=2, trials_per_shard=1, seed=7, workers=2, expert_samples=30, expert_iterations=2,
+    sparse_peds=2, trials_per_shard=1, seed=7, workers=2, expert="priest", expert_samples=30,
+    expert_iterations=2, expert_every=1,
 )  # fmt: skip
 
 

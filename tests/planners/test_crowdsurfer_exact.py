@@ -91,7 +91,7 @@ def test_decoder_matches_torch_for_every_index(models):
 def check_draws(prior, conds, autoregressive: bool, temperature: float) -> int:
     """Every drawn index is where torch's softmax CDF (at the indices drawn before it) crosses
     the uniform the sampler was given; only a uniform within 1e-5 of a boundary may differ."""
-    sampler, checked = ExactSampler(prior), 0
+    sampler, checked, distinct = ExactSampler(prior), 0, 0
     for k, cond in enumerate(conds):
         idx = sampler(cond[0].double().numpy(), 50, np.random.default_rng(k), temperature,
                       autoregressive)  # fmt: skip
@@ -106,7 +106,10 @@ def check_draws(prior, conds, autoregressive: bool, temperature: float) -> int:
             if want != idx[s, i]:
                 assert np.min(np.abs(cdf[s, :, i] - uniforms[s, i])) < 1e-5, (s, i)
             checked += 1
-        assert len(np.unique(idx, axis=0)) > 1
+        distinct += len(np.unique(idx, axis=0))
+    # A peaked scene may draw one sequence every time (the shipped L = 4 prior at temperature 0.7
+    # does in one scene); over all scenes the draws must vary, or only the mode was compared.
+    assert distinct > len(conds)
     return checked
 
 

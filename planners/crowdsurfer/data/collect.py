@@ -2,12 +2,11 @@
 
 Run ``python -m crowdnav_bench.planners.crowdsurfer.data.collect`` (``--help`` for settings).
 
-The expert is PRIEST with a large budget, the global plan and the simulator's ground-truth
-pedestrian tracks (positions and velocities, no perception noise); with ``--expert oracle`` it
-is `PriestOracle` (``planners/priest/oracle.py``), which plans against the crowd's simulated
-future instead of a constant-velocity extrapolation (pass its budget, e.g.
-``--expert-samples 160 --expert-iterations 12 --expert-every 5``: one rollout of the crowd
-serves 5 planning steps). It drives the robot in Lobby
+The expert is `PriestOracle` (``planners/priest/oracle.py``): PRIEST with a large budget (160
+samples x 12 iterations), the global plan, and the crowd's simulated future instead of a
+constant-velocity extrapolation of the tracks (one rollout of the crowd serves 5 planning steps).
+``--expert priest`` is the earlier expert: the same PRIEST on the simulator's ground-truth
+pedestrian tracks (positions and velocities, no perception noise). It drives the robot in Lobby
 with 35 pedestrians between random start/goal pairs, trial after trial through a running crowd.
 Every control step's observation goes through CrowdSurfer's `FeatureBuilder`; a sample pairs the
 features at time t with the trajectory the robot *actually drove* over the next 5 s, in the robot
@@ -51,7 +50,7 @@ ROUTE_END_CLEARANCE = 1.0  # m from a sparse shard's trial start or goal to any 
 
 @dataclass(frozen=True)
 class CollectSettings:
-    out: str = "data/crowdsurfer"
+    out: str = "data/crowdsurfer_oracle"  # the shipped weights' data (in the repository)
     world: str = "lobby"
     peds: int = 35
     shards: int = 96
@@ -63,10 +62,10 @@ class CollectSettings:
     trials_per_shard: int = 8
     seed: int = 1000
     workers: int = 2
-    expert: str = "priest"  # or "oracle": PriestOracle, the crowd's simulated future (privileged)
+    expert: str = "oracle"  # PriestOracle (the crowd's simulated future), or "priest" (tracks)
     expert_samples: int = 160
     expert_iterations: int = 12
-    expert_every: int = 1  # oracle: planning steps served by one rollout of the crowd
+    expert_every: int = 5  # oracle: planning steps served by one rollout of the crowd
     control_period: float = 0.1
 
 
