@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Table 3's cell (Cumberland, 35 pedestrians, global plan, 5 seeds x 20 goals) with the `pedsim`
+# reaction instead of the default `attentive` crowd: PRIEST at 2, 10 and 12 iterations and
+# CrowdSurfer, then CrowdSurfer paired against each. With the default crowd every planner sits at
+# 0.94-0.99 there (experiments/table3_ablation.py), too close to the ceiling to rank them.
+#
+#     bash scripts/table3_pedsim.sh        # from the checkout, after `pip install .`
+#
+# Each sweep resumes (--resume) when its folder exists. About 22 min on two workers.
+set -euo pipefail
+
+PY=${PY:-python}
+OUT=${OUT:-planners/crowdsurfer/retrain/table3_pedsim}
+mkdir -p "$OUT"
+OUT=$(realpath "$OUT")
+# The package's modules, not the checkout's folders (which shadow them when run from here).
+cd /tmp
+
+evaluate() {  # name, planner, extra crowdnav-eval arguments...
+    local name=$1 planner=$2
+    shift 2
+    local resume=()
+    [ -f "$OUT/$name/sweep.json" ] && resume=(--resume)
+    $PY -c 'import sys; from crowdnav_bench.eval.cli import main; sys.exit(main())' \
+        --planner "$planner" --world cumberland --peds 35 --seeds 5 --workers 2 --no-progress \
+        --sim-option crowd.robot_reaction=pedsim --out "$OUT/$name" "${resume[@]}" "$@"
+}
+for it in 2 10 12; do
+    evaluate "priest_${it}_it" priest --planner-option "iterations=$it"
+done
+evaluate crowdsurfer crowdsurfer
+for it in 2 10 12; do
+    $PY -m crowdnav_bench.eval.compare "$OUT/crowdsurfer" "$OUT/priest_${it}_it"
+done | tee "$OUT/compare.txt"
