@@ -71,7 +71,7 @@ evaluate() {  # name, extra crowdnav-eval arguments...
     shift
     local resume=()
     [ -f "$OUT/eval_$name/sweep.json" ] && resume=(--resume)
-    $PY -c 'import sys; from crowdnav_bench.eval.cli import main; sys.exit(main())' \
+    $PY -m crowdnav_bench.eval.cli \
         --planner crowdsurfer --world cumberland,lobby --peds 35,55 --seeds 3 \
         --first-seed 100 --no-global-plan --workers 2 --no-progress --out "$OUT/eval_$name" \
         "${resume[@]}" "$@" ${EVAL_ARGS:-}

@@ -21,7 +21,7 @@ evaluate() {  # name, planner, extra crowdnav-eval arguments...
     shift 2
     local resume=()
     [ -f "$OUT/$name/sweep.json" ] && resume=(--resume)
-    $PY -c 'import sys; from crowdnav_bench.eval.cli import main; sys.exit(main())' \
+    $PY -m crowdnav_bench.eval.cli \
         --planner "$planner" --world cumberland --peds 35 --seeds 5 --workers 2 --no-progress \
         --sim-option crowd.robot_reaction=pedsim --out "$OUT/$name" "${resume[@]}" "$@"
 }

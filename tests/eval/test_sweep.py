@@ -18,9 +18,12 @@ def sweep(world, seeds=(0, 1), planners=("pure_pursuit", "dwa")):
     return expand_sweep(planners, [world], [4], seeds, goals=3, time_limit=30.0)
 
 
+def sweep_meta(specs, versions=None):
+    return {"options": {}, "versions": versions or {}, "runs": [s.to_dict() for s in specs]}
+
+
 def run(specs, out, **kw):
-    meta = {"options": {}, "versions": {}, "runs": [s.to_dict() for s in specs]}
-    result = run_sweep(specs, ResultsStore(out), meta, progress=False, **kw)
+    result = run_sweep(specs, ResultsStore(out), sweep_meta(specs), progress=False, **kw)
     assert result.errors == []
     return deterministic_view(result.summary)
 
@@ -93,14 +96,10 @@ def test_a_resumed_sweep_keeps_its_start_versions_and_csv_columns(crowd_world, t
     sweep started with and lay out summary.csv as the uninterrupted sweep did."""
     specs = sweep(crowd_world, seeds=(0,), planners=("pure_pursuit",))
     out = tmp_path / "resumed"
-
-    def meta(commit):
-        return {"options": {}, "versions": {"git_commit": commit},
-                "runs": [s.to_dict() for s in specs]}  # fmt: skip
-
-    run_sweep(specs, ResultsStore(out), meta("first"), progress=False)
+    run_sweep(specs, ResultsStore(out), sweep_meta(specs, {"git_commit": "first"}), progress=False)
     fresh_header = (out / "summary.csv").read_text().splitlines()[0]
-    result = run_sweep(specs, ResultsStore(out), meta("later"), resume=True, progress=False)
+    later = sweep_meta(specs, {"git_commit": "later"})
+    result = run_sweep(specs, ResultsStore(out), later, resume=True, progress=False)
     assert result.summary["versions"] == {"git_commit": "first"}
     assert json.loads((out / "summary.json").read_text())["versions"] == {"git_commit": "first"}
     assert (out / "summary.csv").read_text().splitlines()[0] == fresh_header

@@ -54,7 +54,7 @@ from crowdnav_bench.planners.crowdsurfer.weights import (
 TINY = collect.CollectSettings(
     peds=4, shards=1, obstacle_shards=1, obstacles=3, sparse_shards=1, sparse_obstacles=4,
     sparse_peds=2, trials_per_shard=1, seed=7, workers=2, expert="priest", expert_samples=30,
-    expert_iterations=2, expert_every=1,
+    expert_iterations=2,
 )  # fmt: skip
 
 
