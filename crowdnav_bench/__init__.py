@@ -1,12 +1,13 @@
 """crowdnav_bench: a Gymnasium benchmark for robot navigation through dense crowds.
 
-Importing the package registers the env ids ``CrowdNav-<World>-v1``. It stays light: no torch,
-and the simulator itself loads only when an env is made.
+Importing the package registers the env ids ``CrowdNav-<World>-v0`` (the standard env) and
+``-v1`` (the env of the results stored before 2026-12-21). It stays light: no torch, and the
+simulator itself loads only when an env is made.
 """
 
-from crowdnav_bench.envs.registration import ENV_IDS, register_envs
+from crowdnav_bench.envs.registration import ALL_ENV_IDS, ENV_IDS, register_envs
 
 __version__ = "0.1.0"
-__all__ = ["ENV_IDS", "__version__"]
+__all__ = ["ALL_ENV_IDS", "ENV_IDS", "__version__"]
 
 register_envs()

@@ -21,13 +21,15 @@ from common import (
     compare,
     parse_args,
     run_variant,
+    write_pairs,
     write_table,
 )
 
 from crowdnav_bench.world.loader import BUILTIN_WORLDS
 
 NAME = "all_worlds"
-GRID = Grid(worlds=list(BUILTIN_WORLDS), peds=[35, 55], modes=[GLOBAL])
+# env v1: the stored runs' env (attentive crowd); their rerun at the standard env v0 drops it.
+GRID = Grid(worlds=list(BUILTIN_WORLDS), peds=[35, 55], modes=[GLOBAL], env_version=1)
 VARIANTS = [
     Variant("blind", "blind"),
     Variant("pure pursuit", "pure_pursuit"),
@@ -79,7 +81,9 @@ def planner_tables(name: str, title: str, grid: Grid, results: dict) -> str:
                     mark = MARKS.get(versus[f"{rule} vs {REFERENCE}"], "")
                     line[variant.label] = replace(figure, mark=mark)
             success += [own, paper]
+    write_pairs(name, title, grid.pair_groups(results), grid.env_note())
     notes = (
+        f"{grid.env_note()} "
         f"{grid.seeds} seeds, global plan. {SUCCESS_NOTES} {VERDICT_NOTES} Verdicts are each "
         f"planner's against {REFERENCE}. Failures per run of {grid.goals} trials (ped. coll.: "
         "robot-caused only), mean over seeds ± 95 % t-interval; min gap: the smallest distance "
@@ -88,9 +92,10 @@ def planner_tables(name: str, title: str, grid: Grid, results: dict) -> str:
     )
     write_table(
         f"{name}_success", f"{title}: both success rates", success,
-        f"{grid.seeds} seeds of {grid.goals} goals each, global plan. {SUCCESS_NOTES} ▲ / ▼: "
+        f"{grid.env_note()} {grid.seeds} seeds of {grid.goals} goals each, global plan. "
+        f"{SUCCESS_NOTES} ▲ / ▼: "
         f"ahead of / behind {REFERENCE} at 95 %, paired on the same seeds ({name}.md has the "
-        "differences, the failures and the social metrics).",
+        f"differences, the failures and the social metrics; {name}_pairs.md every pair).",
     )  # fmt: skip
     return write_table(name, f"{title}: every planner", rows, notes)
 

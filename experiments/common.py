@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import itertools
 import json
 import re
 import shutil
@@ -26,9 +27,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from crowdnav_bench.envs.versions import STANDARD_VERSION, env_version
 from crowdnav_bench.eval import ResultsError, ResultsStore, RunSpec, expand_sweep, run_sweep
 from crowdnav_bench.eval.results import command_line, versions
-from crowdnav_bench.eval.stats import aggregate, paired_comparison
+from crowdnav_bench.eval.stats import aggregate, paired_comparison, paired_time_to_goal
 
 RESULTS = Path(__file__).resolve().parent / "results"
 # Run metrics every table reads (the protocol's two success rates and pedestrian-caused contacts).
@@ -43,6 +45,7 @@ class Variant:
     label: str
     planner: str
     settings: Mapping[str, Any] = field(default_factory=dict)
+    sim: Mapping[str, Any] = field(default_factory=dict)  # simulator overrides (RunSpec)
 
     @property
     def slug(self) -> str:
@@ -58,16 +61,32 @@ class Grid:
     modes: Sequence[tuple[bool, bool]] = (GLOBAL,)
     seeds: int = 5
     goals: int = 20
+    first_seed: int = 0  # seeds first_seed .. first_seed + seeds - 1
+    env_version: int = STANDARD_VERSION  # crowdnav_bench.envs.versions
 
     def specs(self, variant: Variant) -> list[RunSpec]:
         specs = []
+        seeds = range(self.first_seed, self.first_seed + self.seeds)
         for global_plan, changed_map in self.modes:
             specs += expand_sweep(
-                [variant.planner], self.worlds, self.peds, range(self.seeds),
+                [variant.planner], self.worlds, self.peds, seeds,
                 global_plan=global_plan, changed_map=changed_map, goals=self.goals,
-                planner_settings=variant.settings,
+                planner_settings=variant.settings, sim_overrides=variant.sim,
+                env_version=self.env_version,
             )  # fmt: skip
         return specs
+
+    def cells(self) -> list[tuple[str, int, str]]:
+        """Every (world, peds, mode) of the grid, as `Results.runs` takes them."""
+        return [(w, n, mode_name(*m)) for m in self.modes for w in self.worlds for n in self.peds]
+
+    def pair_groups(self, results: Mapping[str, Results]) -> list:
+        """`write_pairs`' groups: every cell of the grid with every variant."""
+        return [({}, results, cell) for cell in self.cells()]
+
+    def env_note(self) -> str:
+        """Which env the runs used, for a table's notes."""
+        return f"Env v{self.env_version}: {env_version(self.env_version).summary}."
 
 
 def parse_args(description: str, argv: Sequence[str] | None = None) -> argparse.Namespace:
@@ -100,7 +119,7 @@ def run_variant(experiment: str, variant: Variant, grid: Grid, args: argparse.Na
             stored_runs = store.read_sweep()["runs"]
         except ResultsError as exc:
             sys.exit(f"{experiment}: {exc}; rerun with --fresh")
-        if stored_runs != [s.to_dict() for s in specs]:
+        if [RunSpec.from_dict(r) for r in stored_runs] != specs:
             sys.exit(f"{experiment}: {out} holds other runs than this script's; rerun with --fresh")
     runs = [s.to_dict() for s in specs]
     sweep = {"versions": versions(), "command": command_line(),
@@ -284,3 +303,66 @@ def _flatten(row: Mapping[str, Any]) -> dict[str, Any]:
         else:
             flat[key] = "" if value is None else value
     return flat
+
+
+# ----------------------------------------------------------------------------- every pair
+SEPARATED = ("ahead", "behind")
+
+
+def pair_rows(results: Mapping[str, Results], cell: tuple[str, int, str]) -> list[dict[str, Any]]:
+    """Every pair of variants (a before b in ``results``' order) on one cell: paired on own
+    success and, over the trials both complete, on time to goal."""
+    rows = []
+    for (la, a), (lb, b) in itertools.combinations(results.items(), 2):
+        ra, rb = a.runs(*cell), b.runs(*cell)
+        own = paired_comparison(ra, rb, a.trials, b.trials, metric="success_rate")
+        time = paired_time_to_goal(ra, rb, a.trials, b.trials)
+        rows.append({
+            "world": cell[0], "peds": cell[1], "mode": cell[2], "a": la, "b": lb,
+            "own Δ (a − b)": Figure.difference(own), "own": own["verdict"],
+            "time Δ s (a − b)": _time_figure(time), "time": time["verdict"] or "–",
+            "both done": time["pairs"],
+        })  # fmt: skip
+    return rows
+
+
+def _time_figure(time: Mapping[str, Any]) -> Figure:
+    if time["difference"] is None:
+        return Figure(None)
+    marked = time["verdict"] in ("faster", "slower")
+    return Figure(time["difference"], None, 1, time["lo"], time["hi"], signed=True,
+                  mark="*" if marked else "")  # fmt: skip
+
+
+def separated_line(rows: Sequence[Mapping[str, Any]]) -> str:
+    """ "N of M pairs separated" on own success, and how many of the level ones time ranks."""
+    level = [r for r in rows if r["own"] not in SEPARATED]
+    timed = sum(r["time"] in ("faster", "slower") for r in level)
+    n = len(rows) - len(level)
+    return (f"{n} of {len(rows)} pairs separated on own success; of the {len(level)} level "
+            f"ones, {timed} separated on time to goal")  # fmt: skip
+
+
+def write_pairs(name: str, title: str, groups, env_note: str) -> list[str]:
+    """``<name>_pairs.{md,csv}``: every pair of variants in each group, and per group (and in
+    all) how many pairs the table separates. ``groups``: (leading columns, {label: Results},
+    cell) triples, e.g. ``({}, results, ("lobby", 55, "global"))`` per cell of a table.
+    Returns each group's `separated_line`, then the one of all pairs."""
+    rows, counts, lines = [], [], []
+    for columns, results, cell in groups:
+        got = [{**columns, **row} for row in pair_rows(results, cell)]
+        rows += got
+        counts.append(separated_line(got))
+        where = ", ".join([*map(str, columns.values()), cell[0], f"{cell[1]} pedestrians", cell[2]])
+        lines.append(f"- {where}: {counts[-1]}.")
+    counts.append(separated_line(rows))
+    lines.append(f"- In all: {counts[-1]}.")
+    notes = "\n".join([
+        f"{env_note} Own success: the robot's own success rate. {VERDICT_NOTES} Time Δ: a's "
+        "time to goal minus b's, mean over the trials both complete (paired by seed and "
+        "trial: the same leg in the same crowd), [95 % interval]: the wider of a paired "
+        "seed-clustered bootstrap and a t-interval over the pairs; faster / slower (marked *) "
+        "when the whole interval is below / above 0.", "", *lines,
+    ])  # fmt: skip
+    write_table(f"{name}_pairs", f"{title}: every pair of planners", rows, notes)
+    return counts

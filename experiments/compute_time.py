@@ -16,7 +16,8 @@ import numpy as np
 from common import GLOBAL, RESULTS, Figure, Grid, Variant, parse_args, run_variant, write_table
 
 NAME = "compute_time"
-GRID = Grid(worlds=["lobby"], peds=[55], modes=[GLOBAL], seeds=1, goals=5)
+# env v1: the stored runs' env (attentive crowd); their rerun at the standard env v0 drops it.
+GRID = Grid(worlds=["lobby"], peds=[55], modes=[GLOBAL], seeds=1, goals=5, env_version=1)
 VARIANTS = [
     Variant("DRL-VO", "drl_vo"),
     Variant("PRIEST", "priest"),
@@ -62,6 +63,7 @@ def main(argv=None) -> str:
         for label, t in times.items()
     ]  # fmt: skip
     notes = (
+        f"{GRID.env_note()} "
         "Wall time of each `act` call as the evaluator records it (one thread, this machine; "
         "planners are built, weights loaded, before the first step). PRIEST runs its defaults "
         "(110 samples × 10 iterations), CrowdSurfer 50 samples and 2 PRIEST iterations. "

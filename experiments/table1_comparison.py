@@ -21,12 +21,19 @@ from common import (
     compare,
     parse_args,
     run_variant,
+    write_pairs,
     write_table,
 )
 from paper import CROWDSURFER_SUCCESS_RANGE, DRL_VO_SUCCESS, HEADLINE
 
 NAME = "table1_comparison"
-GRID = Grid(worlds=["lobby", "cumberland", "square"], peds=[35, 55], modes=[GLOBAL, NO_GLOBAL])
+# env v1: the stored runs' env (attentive crowd); their rerun at the standard env v0 drops it.
+GRID = Grid(
+    worlds=["lobby", "cumberland", "square"],
+    peds=[35, 55],
+    modes=[GLOBAL, NO_GLOBAL],
+    env_version=1,
+)
 VARIANTS = [Variant("DRL-VO", "drl_vo"), Variant("CrowdSurfer", "crowdsurfer")]
 PLAN = {"global": "global plan", "noglobal": "no plan"}
 
@@ -70,7 +77,9 @@ def main(argv=None) -> str:
                     "DRL-VO paper": Figure.of(drl.metrics(*cell)["paper_success_rate"]),
                     **compare(cs, drl, cell, "vs DRL-VO"),
                 })  # fmt: skip
+    write_pairs(NAME, "Table 1", GRID.pair_groups(results), GRID.env_note())
     notes = (
+        f"{GRID.env_note()} "
         f"{GRID.seeds} seeds of the 20-goal protocol. {SUCCESS_NOTES} Time, length and speed: "
         "over the robot's own successful trials, mean over seeds ± 95 % t-interval. The "
         "paper's per-cell CrowdSurfer figures are not in our reference notes, only their "

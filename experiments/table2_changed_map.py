@@ -18,11 +18,13 @@ from common import (
     compare,
     parse_args,
     run_variant,
+    write_pairs,
     write_table,
 )
 
 NAME = "table2_changed_map"
-GRID = Grid(worlds=["square"], peds=[25], modes=[CHANGED])
+# env v1: the stored runs' env (attentive crowd); their rerun at the standard env v0 drops it.
+GRID = Grid(worlds=["square"], peds=[25], modes=[CHANGED], env_version=1)
 VARIANTS = [Variant("DRL-VO", "drl_vo"), Variant("CrowdSurfer", "crowdsurfer")]
 CELL = ("square", 25, "global-changed")
 
@@ -46,7 +48,9 @@ def main(argv=None) -> str:
             "time s": Figure.of(m["avg_time"], digits=1),
             **compare(against, results[variant.label], CELL, "CrowdSurfer vs this"),
         })  # fmt: skip
+    write_pairs(NAME, "Table 2", GRID.pair_groups(results), GRID.env_note())
     notes = (
+        f"{GRID.env_note()} "
         f"{GRID.seeds} seeds. {SUCCESS_NOTES} Failures per run of 20 trials, mean over seeds "
         f"± 95 % t-interval (ped. collisions: robot-caused only). {VERDICT_NOTES} The paper's "
         "figures for this table are not in our reference notes (n/a)."

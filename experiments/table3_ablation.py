@@ -20,12 +20,14 @@ from common import (
     compare,
     parse_args,
     run_variant,
+    write_pairs,
     write_table,
 )
 from paper import ABLATION_SUCCESS
 
 NAME = "table3_ablation"
-GRID = Grid(worlds=["cumberland"], peds=[35], modes=[GLOBAL])
+# env v1: the stored runs' env (attentive crowd); their rerun at the standard env v0 drops it.
+GRID = Grid(worlds=["cumberland"], peds=[35], modes=[GLOBAL], env_version=1)
 VARIANTS = [
     Variant("PRIEST 2 it", "priest", {"iterations": 2}),
     Variant("PRIEST 10 it", "priest", {"iterations": 10}),
@@ -57,7 +59,9 @@ def main(argv=None) -> str:
             "timeouts": Figure.of(m["timeouts"], digits=1),
             **compare(against, results[variant.label], CELL, "CrowdSurfer vs this"),
         })  # fmt: skip
+    write_pairs(NAME, "Table 3", GRID.pair_groups(results), GRID.env_note())
     notes = (
+        f"{GRID.env_note()} "
         f"{GRID.seeds} seeds of the 20-goal protocol (Cumberland, 35 pedestrians, global "
         f"plan). {SUCCESS_NOTES} Time, length and speed over the robot's own successful "
         "trials; failures per run of 20 trials (ped. collisions: robot-caused only); mean over "

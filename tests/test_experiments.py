@@ -21,6 +21,7 @@ EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 RESULTS = EXPERIMENTS / "results"
 # Tables whose figures come from the deterministic protocol (compute_time is wall-clock).
 DETERMINISTIC = (
+    "difficulty",
     "table1_comparison",
     "table2_changed_map",
     "table3_ablation",
@@ -44,18 +45,20 @@ def test_some_results_are_committed():
 
 # One cheap stored run per kind of planner: PRIEST (no weights), and the two with shipped weights,
 # so that new weights without rerun experiments fail here.
+# The difficulty run is one of the standard env (v0); the others ran v1.
 RERUN = [
     ("table3_ablation", "priest_2_it"),
     ("table2_changed_map", "crowdsurfer"),
     ("table2_changed_map", "drl_vo"),
+    ("difficulty/lobby_55", "pure_pursuit_pedsim"),
 ]
 
 
 @pytest.mark.parametrize(("table", "variant"), RERUN)
 def test_one_stored_run_reruns_bit_for_bit(table, variant):
-    """Seed 0 of a stored variant, rerun from its spec (under a minute each)."""
+    """The first seed of a stored variant, rerun from its spec (under a minute each)."""
     summary = json.loads((RESULTS / table / variant / "summary.json").read_text())
-    stored = next(r for r in summary["runs"] if r["spec"]["seed"] == 0)
+    stored = min(summary["runs"], key=lambda r: r["spec"]["seed"])
     run = list(iter_run(RunSpec.from_dict(stored["spec"])))[-1]
     assert run["run_id"] == stored["run_id"]
     assert run["metrics"] == stored["metrics"]
@@ -77,8 +80,9 @@ def test_committed_tables_are_rebuilt_from_the_stored_runs(name, tmp_path, monke
     for table in written:
         committed = (RESULTS / table).read_text()
         assert (copy / table).read_text() == committed, f"{table} is stale"
-    stored = json.loads((RESULTS / name / module.VARIANTS[0].slug / "sweep.json").read_text())
-    assert stored["runs"] == [s.to_dict() for s in module.GRID.specs(module.VARIANTS[0])]
+    store = RESULTS / getattr(module, "STORE", name) / module.VARIANTS[0].slug
+    stored = json.loads((store / "sweep.json").read_text())["runs"]
+    assert [RunSpec.from_dict(r) for r in stored] == module.GRID.specs(module.VARIANTS[0])
 
 
 def test_fresh_planners_reruns_only_the_named_planners(tmp_path, monkeypatch):

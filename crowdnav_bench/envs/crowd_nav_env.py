@@ -15,6 +15,7 @@ from gymnasium import spaces
 
 from crowdnav_bench.envs.path_ahead import PathAhead
 from crowdnav_bench.envs.render import TopDownRenderer
+from crowdnav_bench.envs.versions import STANDARD_VERSION, EnvVersion, env_version
 from crowdnav_bench.sim.config import SimConfig, config_to_dict, replace_nested
 from crowdnav_bench.sim.global_planner import GlobalPlanner, path_length, straight_line
 from crowdnav_bench.sim.simulator import Simulator
@@ -134,18 +135,33 @@ class CrowdNavEnv(gym.Env):
     * ``global_plan``: path from the prior-map planner (True) or the straight line (False).
     * ``changed_map``: add the world's unmapped obstacles to the simulation; the global plan
       stays on the prior map.
-    * ``global_search``: how the global plan is searched, ``"dijkstra"`` (default, the paths
-      every stored result used) or ``"astar"`` (paths of the same cost, where several are
-      equally cheap possibly another one; several times faster, so resets are quicker).
-    * ``control_period``: seconds per step (0.1); ``sim_config``: a `SimConfig` or dict of
-      overrides, e.g. ``{"crowd": {"robot_reaction": "pedsim", "radius": 0.25}}`` (the crowd's
-      reaction to the robot: invisible, pedsim, attentive (default) or wall); ``goal_tolerance``;
+    * ``version``: the env version (see Version History; the gym id's ``-v<N>`` sets it). It
+      fixes the crowd's reaction to the robot and the global search; ``sim_config`` and
+      ``global_search`` given here still override them.
+    * ``global_search``: how the global plan is searched, ``"astar"`` or ``"dijkstra"`` (same
+      path costs; where several paths are equally cheap they may pick different ones; A* is
+      several times faster). None (default): the version's.
+    * ``control_period``: seconds per step (0.1); ``sim_config``: a dict of overrides on top of
+      the version's settings, e.g. ``{"crowd": {"robot_reaction": "attentive", "radius":
+      0.25}}`` (the crowd's reaction to the robot: invisible, pedsim, attentive or wall), or a
+      whole `SimConfig`, taken as it is; ``goal_tolerance``;
       ``time_limit`` (seconds, None = from the path length);
       ``min_goal_distance`` / ``max_goal_distance`` for random start/goal pairs;
       ``path_points`` / ``path_spacing``; ``reward``: a `RewardConfig`; ``render_mode``:
       ``"rgb_array"`` or None.
     * ``info_keys``: the info entries to return (see Info), e.g. ``("outcome",)`` or ``()``;
       None (default) returns all of them. An unknown key raises ``ValueError``.
+
+    ## Version History
+    * v0 (standard since 2026-12-21): PEDSIM's own reaction to the robot (``pedsim``: it is one
+      more agent of the social force, seen at half its distance, as in the pedsim_ros fork the
+      paper used; docs/evaluator.md compares the two), A* global search. The README's
+      commands and new results use it. (The v0 ids first named the env before contacts were
+      attributed, when every contact ended the episode; no stored result uses that env.)
+    * v1 (2026-12-18): contacts attributed, pedestrian-caused ones do not end the episode; the
+      ``attentive`` crowd (nobody walks into the robot) and Dijkstra's global search. The
+      experiment results stored before 2026-12-21 ran v1 (their run specs say
+      ``env_version``; records without one are v1).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -156,7 +172,8 @@ class CrowdNavEnv(gym.Env):
         num_pedestrians: int = 35,
         global_plan: bool = True,
         changed_map: bool = False,
-        global_search: str = "dijkstra",
+        version: int = STANDARD_VERSION,
+        global_search: str | None = None,
         control_period: float | None = None,
         sim_config: SimConfig | dict | None = None,
         goal_tolerance: float = 0.5,
@@ -169,7 +186,9 @@ class CrowdNavEnv(gym.Env):
         render_mode: str | None = None,
         info_keys: Iterable[str] | None = None,
     ):
-        cfg = _sim_config(sim_config, control_period)
+        self.version = env_version(version)
+        cfg = _sim_config(sim_config, control_period, self.version)
+        global_search = global_search or self.version.global_search
         self.info_keys = _info_keys(info_keys)
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
@@ -440,8 +459,13 @@ def _info_keys(keys: Iterable[str] | None) -> tuple[str, ...]:
     return INFO_KEYS if chosen == INFO_KEYS else chosen
 
 
-def _sim_config(sim_config: SimConfig | dict | None, control_period: float | None) -> SimConfig:
-    cfg = sim_config if isinstance(sim_config, SimConfig) else SimConfig()
+def _sim_config(
+    sim_config: SimConfig | dict | None, control_period: float | None, version: EnvVersion
+) -> SimConfig:
+    if isinstance(sim_config, SimConfig):
+        cfg = sim_config
+    else:
+        cfg = replace_nested(SimConfig(), crowd={"robot_reaction": version.robot_reaction})
     if isinstance(sim_config, dict):
         cfg = replace_nested(cfg, **sim_config)
     elif sim_config is not None and not isinstance(sim_config, SimConfig):

@@ -1,12 +1,21 @@
 """Env ids, registered when `crowdnav_bench` is imported (gymnasium 1.x has no plugin hooks).
 
-The entry point is a string, so registering imports nothing heavy: the simulator (numba, pymunk)
-loads only when an env is made.
+``CrowdNav-<World>-v<N>`` for every world and every env version (`crowdnav_bench.envs.versions`);
+``-v0`` is the standard env. The entry point is a string, so registering imports nothing heavy:
+the simulator (numba, pymunk) loads only when an env is made.
+
+gymnasium warns that an id is "out of date" whenever a higher version number is registered;
+here v1 is an older env kept for its stored results, not an upgrade of v0, so that one warning
+is silenced for this package's own v0 ids (and nothing else).
 """
 
 from __future__ import annotations
 
+import warnings
+
 import gymnasium as gym
+
+from crowdnav_bench.envs.versions import ENV_VERSIONS, STANDARD_VERSION
 
 WORLD_IDS = {
     "Lobby": "lobby",
@@ -16,24 +25,29 @@ WORLD_IDS = {
     "Square": "square",
     "Hospital": "hospital",
 }
-# v1 (2026-12-18): contacts attributed, pedestrian-caused ones do not end the episode, and
-# the crowd's default reaction to the robot is 'attentive' (v0: every contact ended it, 'pedsim').
-VERSION = 1
 
 
-def env_id(title: str) -> str:
-    return f"CrowdNav-{title}-v{VERSION}"
+def env_id(title: str, version: int = STANDARD_VERSION) -> str:
+    return f"CrowdNav-{title}-v{version}"
 
 
+# The standard env's ids; `ALL_ENV_IDS` adds the older versions kept for stored results.
 ENV_IDS: tuple[str, ...] = tuple(env_id(title) for title in WORLD_IDS)
+ALL_ENV_IDS: tuple[str, ...] = tuple(env_id(t, v) for v in ENV_VERSIONS for t in WORLD_IDS)
 
 
 def register_envs() -> None:
-    for title, world in WORLD_IDS.items():
-        if env_id(title) in gym.registry:
-            continue  # re-import (e.g. importlib.reload) keeps the first registration
-        gym.register(
-            id=env_id(title),
-            entry_point="crowdnav_bench.envs.crowd_nav_env:CrowdNavEnv",
-            kwargs={"world": world},
-        )
+    warnings.filterwarnings(
+        "ignore",
+        message=r".*The environment CrowdNav-\w+-v0 is out of date",
+        category=DeprecationWarning,
+    )
+    for version in ENV_VERSIONS:
+        for title, world in WORLD_IDS.items():
+            if env_id(title, version) in gym.registry:
+                continue  # re-import (e.g. importlib.reload) keeps the first registration
+            gym.register(
+                id=env_id(title, version),
+                entry_point="crowdnav_bench.envs.crowd_nav_env:CrowdNavEnv",
+                kwargs={"world": world, "version": version},
+            )

@@ -110,6 +110,7 @@ def make_env(spec: RunSpec, control_period: float):
         changed_map=spec.changed_map,
         control_period=control_period,
         sim_config=spec.sim() or None,
+        version=spec.env_version,
         goal_tolerance=spec.goal_tolerance,
         time_limit=spec.time_limit,
     )

@@ -8,6 +8,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from crowdnav_bench.envs.versions import STANDARD_VERSION, UNRECORDED_VERSION, env_version
+
 DEFAULT_GOALS = 20
 DEFAULT_GOAL_TOLERANCE = 0.5  # m, the paper's success radius
 # s of wall time one planner call (reset or act) may take before it fails its trial: far above
@@ -36,6 +38,7 @@ class RunSpec:
     step_deadline: float | None = DEFAULT_STEP_DEADLINE  # s per planner call; None: no limit
     planner_settings: str = "{}"
     sim_overrides: str = "{}"  # JSON of SimConfig overrides (tests use small ones)
+    env_version: int = STANDARD_VERSION  # crowdnav_bench.envs.versions
     extra: tuple[tuple[str, Any], ...] = field(default=())
 
     @property
@@ -69,7 +72,11 @@ class RunSpec:
         unknown = set(d) - known
         if unknown:
             raise ValueError(f"run spec has unknown field(s) {sorted(unknown)}")
-        return cls(**{k: d[k] for k in known if k in d})
+        values = {k: d[k] for k in known if k in d}
+        # Specs stored before they carried a version all ran the same env.
+        values.setdefault("env_version", UNRECORDED_VERSION)
+        env_version(values["env_version"])  # a clear error for an unknown one
+        return cls(**values)
 
 
 def canonical_json(value: Any) -> str:
@@ -89,6 +96,7 @@ def expand_sweep(
     sim_overrides: Mapping[str, Any] | None = None,
     goal_tolerance: float = DEFAULT_GOAL_TOLERANCE,
     step_deadline: float | None = DEFAULT_STEP_DEADLINE,
+    env_version: int = STANDARD_VERSION,
 ) -> list[RunSpec]:
     """Every run of a sweep in a fixed order (planner, world, crowd size, seed)."""
     settings = canonical_json(dict(planner_settings or {}))
@@ -107,6 +115,7 @@ def expand_sweep(
             step_deadline=step_deadline,
             planner_settings=settings,
             sim_overrides=sim,
+            env_version=env_version,
         )  # fmt: skip
         for p, w, n, s in itertools.product(planners, worlds, peds, seeds)
     ]

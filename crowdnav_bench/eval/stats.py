@@ -35,6 +35,8 @@ from typing import Any
 import numpy as np
 from scipy import stats as sps
 
+from crowdnav_bench.envs.versions import UNRECORDED_VERSION
+
 LEVEL = 0.95
 BOOTSTRAP_SEED = 18  # fixed: the same runs give the same intervals on every rebuild
 BOOTSTRAP_RESAMPLES = 10_000
@@ -45,7 +47,7 @@ RATES = {
 }
 # Spec fields two runs must share to be a pair (everything that shapes the task, not the planner).
 PAIRED_FIELDS = ("world", "peds", "global_plan", "changed_map", "goals", "goal_tolerance",
-                 "time_limit", "sim_overrides")  # fmt: skip
+                 "time_limit", "sim_overrides", "env_version")  # fmt: skip
 
 
 # ----------------------------------------------------------------------------- intervals
@@ -218,13 +220,20 @@ def _check_pairing(a: dict[int, Mapping], b: dict[int, Mapping]) -> list[int]:
     for seed in sorted(a):
         sa, sb = a[seed]["spec"], b[seed]["spec"]
         for key in PAIRED_FIELDS:
-            if sa.get(key) != sb.get(key):
+            va, vb = _spec_field(sa, key), _spec_field(sb, key)
+            if va != vb:
                 raise ValueError(f"paired_comparison: seed {seed}: spec field {key} differs: "
-                                 f"{sa.get(key)!r} vs {sb.get(key)!r}")  # fmt: skip
+                                 f"{va!r} vs {vb!r}")  # fmt: skip
         ta, tb = a[seed]["metrics"]["trials"], b[seed]["metrics"]["trials"]
         if ta != tb:
             raise ValueError(f"paired_comparison: seed {seed}: {ta} vs {tb} trials")
     return sorted(a)
+
+
+def _spec_field(spec: Mapping[str, Any], key: str) -> Any:
+    if key == "env_version":  # specs stored before they carried one ran the same env
+        return spec.get(key, UNRECORDED_VERSION)
+    return spec.get(key)
 
 
 def _trial_pairs(runs_a, runs_b, trials_a, trials_b, seeds, field: str) -> list[tuple]:
@@ -329,3 +338,62 @@ def paired_comparison(
             lo, hi = min(boot[0], mean - half), max(boot[1], mean + half)
     out.update(lo=lo, hi=hi, verdict=_verdict(lo, hi, higher_is_better))
     return out
+
+
+def paired_time_to_goal(
+    runs_a: Sequence[Mapping[str, Any]],
+    runs_b: Sequence[Mapping[str, Any]],
+    trials_a: Mapping[str, Mapping[int, Mapping]],
+    trials_b: Mapping[str, Mapping[int, Mapping]],
+    level: float = LEVEL,
+) -> dict[str, Any]:
+    """Planner a's time to goal minus b's over the trials both complete (own success), paired
+    by (seed, trial): the same leg of the route in the same seed's crowd, so planners level on
+    success are still ranked by how fast they get there.
+
+    The difference is the mean over those trial pairs; its interval the hull of a paired
+    seed-clustered bootstrap (resample seeds, pool their pairs) and a t-interval over the
+    pairs. Verdict for a: "faster" / "slower" when the whole interval is below / above 0,
+    "level" otherwise, None with fewer than two pairs (or one seed and no spread).
+    """
+    a, b = _by_seed(runs_a, "a"), _by_seed(runs_b, "b")
+    seeds = _check_pairing(a, b)
+    done = _trial_pairs(a, b, trials_a, trials_b, seeds, "success")
+    times = _trial_pairs_of(a, b, trials_a, trials_b, seeds, "time")
+    per_seed: dict[int, list[float]] = {s: [] for s in seeds}
+    owners = [s for s in seeds for _ in range(a[s]["metrics"]["trials"])]
+    for seed, (ok_a, ok_b), (ta, tb) in zip(owners, done, times, strict=True):
+        if ok_a and ok_b:
+            per_seed[seed].append(float(ta) - float(tb))
+    d = np.array([x for s in seeds for x in per_seed[s]])
+    out: dict[str, Any] = {"metric": "time_to_goal", "seeds": seeds, "pairs": len(d),
+                           "difference": None, "lo": None, "hi": None, "verdict": None}  # fmt: skip
+    if len(d) == 0:
+        return out
+    out["difference"] = float(d.mean())
+    bounds = []
+    mean, half = t_interval(d, level)
+    if half is not None:
+        bounds.append((mean - half, mean + half))
+    if len(seeds) > 1:
+        sums = np.array([sum(per_seed[s]) for s in seeds])
+        counts = np.array([len(per_seed[s]) for s in seeds], float)
+        idx = _resamples(len(seeds))
+        n = counts[idx].sum(axis=1)
+        boot = sums[idx].sum(axis=1)[n > 0] / n[n > 0]
+        bounds.append(_percentiles(boot, level))
+    if bounds:
+        lo, hi = min(x[0] for x in bounds), max(x[1] for x in bounds)
+        verdict = {"ahead": "faster", "behind": "slower", "level": "level"}
+        out.update(lo=float(lo), hi=float(hi), verdict=verdict[_verdict(lo, hi, False)])
+    return out
+
+
+def _trial_pairs_of(runs_a, runs_b, trials_a, trials_b, seeds, field: str) -> list[tuple]:
+    """(a, b) values of a numeric trial field, in `_trial_pairs`' order."""
+    pairs = []
+    for seed in seeds:
+        ra = {int(k): v for k, v in trials_a[runs_a[seed]["run_id"]].items()}
+        rb = {int(k): v for k, v in trials_b[runs_b[seed]["run_id"]].items()}
+        pairs += [(ra[i][field], rb[i][field]) for i in sorted(ra)]
+    return pairs

@@ -69,8 +69,9 @@ class CrowdConfig:
     interaction_threshold: float = 1e-3
     update_period: float = 0.05  # s, social-force rate (PEDSIM runs at about 25 Hz)
     # How pedestrians treat the robot: invisible | pedsim | attentive | wall (social_force.py
-    # says what each does; docs/evaluator.md has the table that chose the default).
-    robot_reaction: str = "attentive"
+    # says what each does). The default is PEDSIM's, the paper's simulator; docs/evaluator.md
+    # compares it with pedsim_ros and has the difficulty table of every level.
+    robot_reaction: str = "pedsim"
     robot_distance_scale: float = 0.5  # PEDSIM halves the distance to the robot
     robot_yield_distance: float = 0.3  # m of gap within which "attentive" people stop closing in
     robot_keep_off: float = 0.05  # m, decay length of the "attentive" push off the robot's disc

@@ -14,14 +14,13 @@ import crowdnav_bench
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 from crowdnav_bench.world.geometry import signed_distance, static_geometry
 
-IDS = crowdnav_bench.ENV_IDS
+IDS = crowdnav_bench.ALL_ENV_IDS  # the standard v0 and the v1 of the earlier stored results
+WORLDS = ("Lobby", "Cumberland", "Freiburg", "Autolab", "Square", "Hospital")
 
 
 def test_all_six_ids_registered_on_import_without_torch(tmp_path):
-    assert set(IDS) == {
-        f"CrowdNav-{w}-v1"
-        for w in ("Lobby", "Cumberland", "Freiburg", "Autolab", "Square", "Hospital")
-    }
+    assert set(crowdnav_bench.ENV_IDS) == {f"CrowdNav-{w}-v0" for w in WORLDS}
+    assert set(IDS) == {f"CrowdNav-{w}-v{n}" for w in WORLDS for n in (0, 1)}
     code = "import sys, crowdnav_bench; assert 'torch' not in sys.modules; print('ok')"
     # cwd outside the checkout, so the installed package is what gets imported
     out = subprocess.run(
@@ -32,7 +31,7 @@ def test_all_six_ids_registered_on_import_without_torch(tmp_path):
 
 def test_make_with_module_prefix_in_a_fresh_interpreter(tmp_path):
     code = (
-        "import gymnasium as gym; env = gym.make('crowdnav_bench:CrowdNav-Lobby-v1');"
+        "import gymnasium as gym; env = gym.make('crowdnav_bench:CrowdNav-Lobby-v0');"
         "obs, _ = env.reset(seed=0); print(obs['scan'].shape)"
     )
     # cwd outside the checkout, so the installed package is what gets imported

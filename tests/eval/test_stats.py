@@ -180,3 +180,48 @@ def test_bootstrap_resamples_are_fixed():
     first = stats._resamples(5)
     assert first.shape == (stats.BOOTSTRAP_RESAMPLES, 5)
     assert np.array_equal(first, stats._resamples(5))
+
+
+def timed(planner, times_per_seed, fail=()):
+    """Runs whose trial i of seed s takes times_per_seed[s][i] s; (seed, trial) in ``fail``
+    fails (own success False)."""
+    runs, trials = [], {}
+    for seed, times in enumerate(times_per_seed):
+        r, t = run(planner, seed, [(seed, i) not in fail for i in range(len(times))])
+        for i, tm in enumerate(times):
+            t[i]["time"] = tm
+        runs.append(r)
+        trials[r["run_id"]] = t
+    return runs, trials
+
+
+def test_paired_time_to_goal_counts_only_trials_both_complete():
+    fast, tf = timed("a", [[10.0, 12.0, 11.0, 30.0], [9.0, 10.0, 12.0, 11.0]], fail={(0, 3)})
+    slow, ts = timed("b", [[13.0, 15.0, 13.0, 14.0], [12.0, 14.0, 14.0, 15.0]], fail={(1, 0)})
+    got = stats.paired_time_to_goal(fast, slow, tf, ts)
+    # pairs: seed 0 trials 0-2 (-3, -3, -2), seed 1 trials 1-3 (-4, -2, -4): mean -3
+    assert got["pairs"] == 6 and got["difference"] == pytest.approx(-3.0)
+    assert got["verdict"] == "faster" and got["hi"] < 0
+    back = stats.paired_time_to_goal(slow, fast, ts, tf)
+    assert back["verdict"] == "slower" and back["difference"] == pytest.approx(3.0)
+    same = stats.paired_time_to_goal(fast, fast, tf, tf)
+    assert same["difference"] == 0.0 and same["verdict"] == "level"
+
+
+def test_paired_time_to_goal_without_common_successes_has_no_verdict():
+    a, ta = timed("a", [[10.0, 11.0]], fail={(0, 0)})
+    b, tb = timed("b", [[10.0, 11.0]], fail={(0, 1)})
+    got = stats.paired_time_to_goal(a, b, ta, tb)
+    assert got["pairs"] == 0 and got["difference"] is None and got["verdict"] is None
+
+
+def test_runs_of_different_env_versions_are_no_pair():
+    a, ta = planner_runs("a", [10, 11])
+    b, tb = planner_runs("b", [10, 11])
+    for r in b:
+        r["spec"]["env_version"] = 0  # a's specs carry none: stored before versions, so v1
+    with pytest.raises(ValueError, match="spec field env_version differs: 1 vs 0"):
+        stats.paired_comparison(a, b, ta, tb)
+    for r in b:
+        r["spec"]["env_version"] = 1
+    assert stats.paired_comparison(a, b, ta, tb)["verdict"] == "level"

@@ -1,0 +1,131 @@
+"""The difficulty table: every crowd-reaction level against every benchmark planner.
+
+How pedestrians treat the robot (``crowd.robot_reaction``) decides how much of the avoiding the
+crowd does for the robot. For each level (invisible, pedsim, attentive, wall) every planner
+runs the 20-goal protocol in Lobby at 55 pedestrians and Cumberland at 35, global plan, on
+seeds 100-102, which no other experiment uses (so this table also checks the default on
+held-out crowds). Per level and cell: both success rates, the pedestrian-caused contacts per
+trial, and how many planner pairs a paired comparison on own success separates. The default
+level is PEDSIM's (the paper's simulator), not the one this table ranks highest. Run from the
+repository root:
+
+    python experiments/difficulty.py [--workers 2] [--levels pedsim,attentive] [--planners ...]
+
+``--levels`` / ``--planners`` run a part (e.g. two processes side by side); the tables are
+written once every run is stored: experiments/results/difficulty{,_summary,_pairs}.{md,csv}.
+"""
+
+import sys
+
+from common import (
+    GLOBAL,
+    SUCCESS_NOTES,
+    Figure,
+    Grid,
+    Variant,
+    load_results,
+    parse_args,
+    run_variant,
+    write_pairs,
+    write_table,
+)
+
+from crowdnav_bench.sim.config import REACTIONS
+
+NAME = "difficulty"
+LEVELS = tuple(REACTIONS)  # invisible, pedsim, attentive, wall
+CELLS = {"lobby_55": ("lobby", 55), "cumberland_35": ("cumberland", 35)}
+GRIDS = {
+    key: Grid(worlds=[world], peds=[peds], modes=[GLOBAL], seeds=3, first_seed=100)
+    for key, (world, peds) in CELLS.items()
+}
+GRID = GRIDS["lobby_55"]  # the first grid: tests check its stored specs (under STORE)
+STORE = f"{NAME}/lobby_55"
+PLANNERS = {
+    "blind": "blind", "pure pursuit": "pure_pursuit", "DWA": "dwa",
+    "social force": "social_force", "PRIEST": "priest", "DRL-VO": "drl_vo",
+    "CrowdSurfer": "crowdsurfer",
+}  # fmt: skip
+
+
+def variant(label: str, level: str) -> Variant:
+    return Variant(f"{label} {level}", PLANNERS[label], sim={"crowd": {"robot_reaction": level}})
+
+
+VARIANTS = [variant(label, level) for level in LEVELS for label in PLANNERS]
+
+
+def main(argv=None) -> str:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    levels, argv = _option(argv, "--levels", LEVELS)
+    planners, argv = _option(argv, "--planners", tuple(PLANNERS))
+    args = parse_args(__doc__.splitlines()[0], argv)
+    for level in levels:
+        for key, grid in GRIDS.items():
+            for label in planners:
+                run_variant(f"{NAME}/{key}", variant(label, level), grid, args)
+    if (levels, planners) != (LEVELS, tuple(PLANNERS)):
+        return "part run; rerun without --levels / --planners to write the tables"
+    return tables()
+
+
+def _option(argv: list[str], flag: str, choices: tuple[str, ...]) -> tuple[tuple, list[str]]:
+    """A comma-separated subset of ``choices`` after ``flag`` (all of them without it)."""
+    if flag not in argv:
+        return choices, argv
+    i = argv.index(flag)
+    if i + 1 == len(argv):
+        sys.exit(f"{flag} needs a comma-separated list of: {', '.join(choices)}")
+    wanted = tuple(x.strip() for x in argv[i + 1].split(",") if x.strip())
+    unknown = [x for x in wanted if x not in choices]
+    if unknown:
+        sys.exit(f"{flag}: unknown {', '.join(unknown)}; choose from {', '.join(choices)}")
+    return tuple(x for x in choices if x in wanted), argv[:i] + argv[i + 2 :]
+
+
+def tables() -> str:
+    rows, summary, groups = [], [], []
+    for level in LEVELS:
+        for key, grid in GRIDS.items():
+            world, peds = CELLS[key]
+            cell = (world, peds, "global")
+            results = {label: load_results(f"{NAME}/{key}", variant(label, level), grid)
+                       for label in PLANNERS}  # fmt: skip
+            own_line = {"level": level, "world": world, "peds": peds}
+            for label, got in results.items():
+                m = got.metrics(*cell)
+                rows.append({
+                    "level": level, "world": world, "peds": peds, "planner": label,
+                    "own success": Figure.of(m["success_rate"]),
+                    "paper success": Figure.of(m["paper_success_rate"]),
+                    "ped-caused / trial": Figure.of(m["pedestrian_contacts_per_trial"]),
+                    "ped. coll.": Figure.of(m["pedestrian_collisions"], digits=1),
+                    "static coll.": Figure.of(m["static_collisions"], digits=1),
+                    "timeouts": Figure.of(m["timeouts"], digits=1),
+                })  # fmt: skip
+                own_line[label] = Figure.of(m["success_rate"])
+            groups.append(({"level": level}, results, cell))
+            summary.append(own_line)
+    note = GRID.env_note()
+    counts = write_pairs(NAME, "Difficulty", groups, note)
+    for line, count in zip(summary, counts, strict=False):
+        line["pairs separated"] = count.split(";")[0]
+        own = {label: line[label].mean for label in PLANNERS}
+        braking = [v for label, v in own.items() if label != "blind"]
+        line["best − worst non-blind"] = f"{max(braking) - min(braking):.2f}"
+        line["best − blind"] = f"{max(braking) - own['blind']:.2f}"
+    seeds = f"seeds {GRID.first_seed}-{GRID.first_seed + GRID.seeds - 1}"
+    notes = (
+        f"{note} The level is set per run (--sim-option crowd.robot_reaction=LEVEL); Lobby at "
+        f"55 and Cumberland at 35 pedestrians, global plan, {seeds} of {GRID.goals} goals. "
+        f"{SUCCESS_NOTES}"
+    )
+    write_table(f"{NAME}_summary", "Difficulty: own success by crowd reaction", summary,
+                f"{notes} Pairs: of the 21 planner pairs, those a paired comparison on own "
+                f"success separates ({NAME}_pairs.md).")  # fmt: skip
+    table = write_table(NAME, "Difficulty: every level and planner", rows, notes)
+    return table + "\n".join(counts)
+
+
+if __name__ == "__main__":
+    print(main())
