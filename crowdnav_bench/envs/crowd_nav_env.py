@@ -136,8 +136,8 @@ class CrowdNavEnv(gym.Env):
     * ``changed_map``: add the world's unmapped obstacles to the simulation; the global plan
       stays on the prior map.
     * ``version``: the env version (see Version History; the gym id's ``-v<N>`` sets it). It
-      fixes the crowd's reaction to the robot and the global search; ``sim_config`` and
-      ``global_search`` given here still override them.
+      fixes the crowd's reaction to the robot, the wall force's radius and the global search;
+      ``sim_config`` and ``global_search`` given here still override them.
     * ``global_search``: how the global plan is searched, ``"astar"`` or ``"dijkstra"`` (same
       path costs; where several paths are equally cheap they may pick different ones; A* is
       several times faster). None (default): the version's.
@@ -155,11 +155,13 @@ class CrowdNavEnv(gym.Env):
     ## Version History
     * v0 (standard since 2026-12-21): PEDSIM's own reaction to the robot (``pedsim``: it is one
       more agent of the social force, seen at half its distance, as in the pedsim_ros fork the
-      paper used; docs/evaluator.md compares the two), A* global search. The README's
+      paper used; docs/evaluator.md compares the two), PEDSIM's 0.35 m agent radius in the wall
+      force, A* global search. The README's
       commands and new results use it. (The v0 ids first named the env before contacts were
       attributed, when every contact ended the episode; no stored result uses that env.)
     * v1 (2026-12-18): contacts attributed, pedestrian-caused ones do not end the episode; the
-      ``attentive`` crowd (nobody walks into the robot) and Dijkstra's global search. The
+      ``attentive`` crowd (nobody walks into the robot), the 0.3 m body radius in the wall
+      force and Dijkstra's global search. The
       experiment results stored before 2026-12-21 ran v1 (their run specs say
       ``env_version``; records without one are v1).
     """
@@ -465,7 +467,7 @@ def _sim_config(
     if isinstance(sim_config, SimConfig):
         cfg = sim_config
     else:
-        cfg = replace_nested(SimConfig(), crowd={"robot_reaction": version.robot_reaction})
+        cfg = replace_nested(SimConfig(), crowd=dict(version.crowd))
     if isinstance(sim_config, dict):
         cfg = replace_nested(cfg, **sim_config)
     elif sim_config is not None and not isinstance(sim_config, SimConfig):

@@ -58,6 +58,9 @@ class CrowdConfig:
     force_social: float = 5.1
     force_obstacle: float = 10.0
     obstacle_sigma: float = 0.2  # m
+    # m: the agent radius PEDSIM subtracts in its wall force (libpedsim's agentRadius); our
+    # body radius (`radius`) is the 0.3 m disc pymunk collides.
+    obstacle_radius: float = 0.35
     lambda_importance: float = 2.0
     gamma: float = 0.35
     n: float = 2.0

@@ -4,9 +4,11 @@ Each physics substep every pedestrian i gets an acceleration
 
     a_i = f_desired * (v0_i e_i - v_i) / tau                  (walk toward the waypoint)
         + f_social  * sum_j F_interaction(i, j)               (other pedestrians and the robot)
-        + f_obstacle * exp(-(d_i - r) / sigma) n_i            (closest static surface only)
+        + f_obstacle * exp(-(d_i - r_o) / sigma) n_i          (closest static surface only)
 
-and its velocity becomes v_i + a_i dt, capped at its desired speed v0_i. pymunk then integrates
+(d_i: distance from the centre to that surface; r_o: ``obstacle_radius``, PEDSIM's agent radius
+of 0.35 m, which enters only this term) and its velocity becomes v_i + a_i dt, capped at its
+desired speed v0_i. pymunk then integrates
 the positions and resolves contacts, so no pedestrian ever passes through a wall.
 
 How people treat the robot is the crowd's reaction level (`REACTIONS`, CrowdConfig's
@@ -117,6 +119,7 @@ def crowd_params(cfg: CrowdConfig) -> np.ndarray:
             cfg.interaction_threshold,
             cfg.robot_yield_distance,
             cfg.robot_keep_off,
+            cfg.obstacle_radius,
         ],
         dtype=np.float64,
     )
@@ -239,7 +242,7 @@ def social_force_velocities(
     cutoff, tau, radius, robot_scale = params[8], params[9], params[10], params[11]
     obstacle_cutoff = params[12]
     skip = -math.log(params[13])
-    yield_distance, keep_off = params[14], params[15]
+    yield_distance, keep_off, obstacle_radius = params[14], params[15], params[16]
     as_agent = reaction == 1 or reaction == 2
     count = pos.shape[0]
     out = np.empty_like(vel)
@@ -279,7 +282,7 @@ def social_force_velocities(
             px, py, grid_origin, cell_size, nx, ny, starts, indices, edges, discs
         )
         if d < obstacle_cutoff and d > 1e-12:
-            amount = f_obs * fp_exp(-(d - radius) / sigma) / d
+            amount = f_obs * fp_exp(-(d - obstacle_radius) / sigma) / d
             ax += amount * ox
             ay += amount * oy
         if reaction >= 2 and robot_dist > 1e-9:  # the robot's disc as a wall

@@ -51,7 +51,7 @@ def _reference_social_sums(pos, vel, params):
 def _reference_velocities(pos, vel, goal_dir, v0, params, dt, sums, grid_args):
     """The kernel's remaining terms for reaction ``invisible`` (no robot), from given sums."""
     f_des, f_soc, f_obs, sigma = params[0], params[1], params[2], params[3]
-    tau, radius, obstacle_cutoff = params[9], params[10], params[12]
+    tau, obstacle_cutoff, obstacle_radius = params[9], params[12], params[16]
     origin, cell, nx, ny, starts, indices, edges, discs = grid_args
     out = np.empty_like(vel)
     for i in range(pos.shape[0]):
@@ -62,7 +62,7 @@ def _reference_velocities(pos, vel, goal_dir, v0, params, dt, sums, grid_args):
         ay += f_soc * sums[i, 1]
         ox, oy, d = _closest_static(px, py, origin, cell, nx, ny, starts, indices, edges, discs)
         if d < obstacle_cutoff and d > 1e-12:
-            amount = f_obs * fp_exp(-(d - radius) / sigma) / d
+            amount = f_obs * fp_exp(-(d - obstacle_radius) / sigma) / d
             ax += amount * ox
             ay += amount * oy
         nvx, nvy = vx + ax * dt, vy + ay * dt
