@@ -32,11 +32,11 @@ class TrainSettings:
     global_search: str = "dijkstra"
     goal_tolerance: float = 0.5  # the evaluator's
     fresh_crowd_every: int = 10  # episodes; the others keep the running crowd (1 = never)
-    # The crowd's reaction to the robot (SimConfig crowd.robot_reaction), pinned to the
-    # evaluator's default rather than inherited from SimConfig: the shipped weights (2026-12-15)
-    # trained under the default of the time, react_to_robot=True (today's "pedsim", every
-    # pedestrian contact ending the episode), and the default changed under them on 2026-12-18.
-    robot_reaction: str = "attentive"
+    # The crowd's reaction to the robot (SimConfig crowd.robot_reaction), pinned here rather
+    # than inherited from SimConfig so a change of the evaluator's default never moves training
+    # silently. "pedsim": the evaluator's default since 2026-12-21, and the reaction the shipped
+    # weights (2026-12-15) trained under (then every pedestrian contact ended the episode).
+    robot_reaction: str = "pedsim"
     num_envs: int = 2  # one worker process per core
     # 0: SB3's SubprocVecEnv, one env per process (the shipped weights); K > 0: the benchmark's
     # batched vector env (vec_env.BatchedVecEnv), K envs per worker process, the first

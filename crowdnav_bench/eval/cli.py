@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any, NoReturn
 
+from crowdnav_bench.envs.versions import STANDARD_VERSION, UNRECORDED_VERSION, env_version
 from crowdnav_bench.eval.spec import DEFAULT_STEP_DEADLINE
 
 MAX_PEDS = 400  # far above the paper's 55; more cannot be spawned apart in any built-in world
@@ -31,6 +32,7 @@ DEFAULTS: dict[str, Any] = {
     "step_deadline": DEFAULT_STEP_DEADLINE,
     "planner_option": {},
     "sim_option": {},
+    "env_version": STANDARD_VERSION,
 }
 RESULT_OPTIONS = tuple(DEFAULTS)  # options that decide results; fixed for a resumed sweep
 
@@ -80,6 +82,9 @@ def build_parser() -> argparse.ArgumentParser:
     add("--sim-option", action="append", metavar="KEY=VALUE",
         help="simulator setting (JSON value), dotted path into SimConfig, repeatable, e.g. "
         "crowd.robot_reaction=pedsim or crowd.radius=0.25")  # fmt: skip
+    add("--env-version", type=int, metavar="N",
+        help=f"env version (default {STANDARD_VERSION}, the standard env; 1: the env of the "
+        "results stored before 2026-12-21, the attentive crowd)")  # fmt: skip
     add("--workers", type=int, default=1, help="parallel runs (default 1)")
     add("--executor", choices=("local", "ray"), default="local")
     add("--ray-address", help="Ray cluster address (default: start Ray on this machine)")
@@ -108,7 +113,7 @@ def parse_options(args: argparse.Namespace) -> dict[str, Any]:
     if args.world is not None:
         given["world"] = _split(args.world)
     names = ("global_plan", "changed_map", "seeds", "first_seed", "goals", "time_limit",
-             "step_deadline")  # fmt: skip
+             "step_deadline", "env_version")  # fmt: skip
     for name in names:
         if getattr(args, name) is not None:
             given[name] = getattr(args, name)
@@ -198,6 +203,10 @@ def validate(options: dict[str, Any], workers: int) -> dict[str, Any]:
     if not 1 <= workers <= 1024:
         raise UsageError(f"--workers {workers} is out of range 1..1024")
     sim_overrides(options["sim_option"])
+    try:
+        env_version(options["env_version"])
+    except ValueError as exc:
+        raise UsageError(f"--env-version: {exc}") from exc
     for planner in options["planner"]:
         _check_planner(planner, options["planner_option"])
     for world in options["world"]:
@@ -259,7 +268,8 @@ def sweep_name(options: dict[str, Any]) -> str:
     )
     peds = "+".join(map(str, options["peds"]))
     seeds = f"s{options['first_seed']}-{options['seeds']}"
-    return f"{'+'.join(options['planner'])}_{worlds}_p{peds}_{mode}_{seeds}"
+    version = "" if options["env_version"] == STANDARD_VERSION else f"_v{options['env_version']}"
+    return f"{'+'.join(options['planner'])}_{worlds}_p{peds}_{mode}_{seeds}{version}"
 
 
 def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path, dict | None]:
@@ -274,7 +284,8 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path, dict | None
             stored = ResultsStore(args.out).read_sweep()
         except ResultsError as exc:
             raise UsageError(str(exc)) from exc
-        options = {**DEFAULTS, **stored.get("options", {})}
+        # sweeps stored before options carried an env version all ran the same one
+        options = {**DEFAULTS, "env_version": UNRECORDED_VERSION, **stored.get("options", {})}
         for key, value in given.items():
             if key in ("world",) and value == ["all"]:
                 continue
@@ -355,6 +366,7 @@ def _run(args, options: dict[str, Any], out: Path, stored: dict | None) -> int:
             step_deadline=options["step_deadline"] or None,
             planner_settings=options["planner_option"],
             sim_overrides=sim_overrides(options["sim_option"]),
+            env_version=options["env_version"],
         )  # fmt: skip
         sweep = {"versions": versions(), "command": command_line(), "options": options,
                  "runs": [s.to_dict() for s in specs]}  # fmt: skip

@@ -409,14 +409,14 @@ def test_continuing_crowd_keeps_the_crowd_between_episodes():
 
 def test_training_env_pins_the_crowd_reaction():
     """The training crowd reacts to the robot as the settings say (default: the evaluator's
-    'attentive'), not as SimConfig's default of the day does."""
+    'pedsim'), not as SimConfig's default of the day does."""
     from crowdnav_bench.baselines.drl_vo.training_env import make_raw_env
     from crowdnav_bench.sim.config import SimConfig
 
     tiny = {"num_pedestrians": 0, "max_goal_distance": 8.0}
-    assert TrainSettings().robot_reaction == SimConfig().crowd.robot_reaction == "attentive"
-    env = make_raw_env(TrainSettings(robot_reaction="pedsim", **tiny))
-    assert env.unwrapped.cfg.crowd.robot_reaction == "pedsim"
+    assert TrainSettings().robot_reaction == SimConfig().crowd.robot_reaction == "pedsim"
+    env = make_raw_env(TrainSettings(robot_reaction="attentive", **tiny))
+    assert env.unwrapped.cfg.crowd.robot_reaction == "attentive"
     with pytest.raises(ValueError, match="robot_reaction"):
         TrainSettings(robot_reaction="polite")
 

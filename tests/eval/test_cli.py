@@ -126,6 +126,21 @@ def test_table_and_files(capsys, crowd_world, tmp_path):
     assert [r["type"] for r in records].count("trial") == 4
 
 
+def test_env_version_is_recorded_and_decides_the_crowd(capsys, crowd_world, tmp_path):
+    runs = {}
+    for version in (0, 1):
+        out = tmp_path / f"v{version}"
+        argv = ["--world", crowd_world, *FAST, "--planner", "blind", "--out", str(out)]
+        assert main([*argv, "--env-version", str(version)]) == 0
+        runs[version] = json.loads((out / "summary.json").read_text())["runs"][0]
+    assert runs[0]["spec"]["env_version"] == 0 and runs[1]["spec"]["env_version"] == 1
+    assert runs[0]["config"]["sim"]["crowd"]["robot_reaction"] == "pedsim"
+    assert runs[1]["config"]["sim"]["crowd"]["robot_reaction"] == "attentive"
+    capsys.readouterr()
+    fails_with(capsys, ["--world", crowd_world, *FAST, "--env-version", "9"],
+               "--env-version", "unknown env version 9")  # fmt: skip
+
+
 @pytest.mark.skipif(importlib.util.find_spec("rerun") is None, reason="needs rerun-sdk (viz)")
 def test_record_writes_one_valid_recording_per_run(crowd_world, tmp_path):
     from rerun.chunk import RrdReader
