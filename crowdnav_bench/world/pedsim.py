@@ -35,20 +35,16 @@ from typing import Any
 
 import numpy as np
 
+from crowdnav_bench.world.errors import MAX_EXTENT_SIDE, WorldFileError
 from crowdnav_bench.world.geometry import (
     StaticGeometry,
     obstacle_geometry,
     signed_distance,
     wall_quads,
 )
-from crowdnav_bench.world.loader import (
-    MAX_EXTENT_SIDE,
-    ROBOT_RADIUS,
-    WorldFileError,
-    parse_world,
-    reachable,
-)
+from crowdnav_bench.world.parse import parse_world
 from crowdnav_bench.world.pedsim_xml import Scenario, read_scenario
+from crowdnav_bench.world.reach import ROBOT_RADIUS, reachable
 from crowdnav_bench.world.schema import BoxObstacle, DiscObstacle, Extent, Point, Wall, World
 
 EXTENT_PAD = 0.5

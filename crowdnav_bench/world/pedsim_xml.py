@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from crowdnav_bench.world.loader import MAX_MAGNITUDE, WorldFileError
+from crowdnav_bench.world.errors import MAX_MAGNITUDE, WorldFileError
 
 ROOTS = ("scenario", "welcome")  # pedsim_ros accepts either as the document element
 BEHAVIOURS = {0: "simple", 1: "source", 2: "sink"}  # a waypoint's `b`

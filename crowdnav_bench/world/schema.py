@@ -1,8 +1,8 @@
 """The in-memory world model: what a world file describes, as frozen dataclasses.
 
 Everything here is plain data in SI units, world frame x-right / y-up. The loader
-(`crowdnav_bench.world.loader`) validates files into these classes; the simulator, the global
-planner and the renderer only ever read them.
+(`crowdnav_bench.world.loader`, which parses with `world.parse`) validates files into these
+classes; the simulator, the global planner and the renderer only ever read them.
 """
 
 from __future__ import annotations
