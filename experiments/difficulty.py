@@ -23,7 +23,6 @@ from common import (
     Figure,
     Grid,
     Variant,
-    load_results,
     parse_args,
     run_variant,
     write_pairs,
@@ -60,13 +59,15 @@ def main(argv=None) -> str:
     levels, argv = _option(argv, "--levels", LEVELS)
     planners, argv = _option(argv, "--planners", tuple(PLANNERS))
     args = parse_args(__doc__.splitlines()[0], argv)
-    for level in levels:
-        for key, grid in GRIDS.items():
-            for label in planners:
-                run_variant(f"{NAME}/{key}", variant(label, level), grid, args)
+    results = {
+        (level, key, label): run_variant(f"{NAME}/{key}", variant(label, level), grid, args)
+        for level in levels
+        for key, grid in GRIDS.items()
+        for label in planners
+    }
     if (levels, planners) != (LEVELS, tuple(PLANNERS)):
         return "part run; rerun without --levels / --planners to write the tables"
-    return tables()
+    return tables(results)
 
 
 def _option(argv: list[str], flag: str, choices: tuple[str, ...]) -> tuple[tuple, list[str]]:
@@ -83,14 +84,14 @@ def _option(argv: list[str], flag: str, choices: tuple[str, ...]) -> tuple[tuple
     return tuple(x for x in choices if x in wanted), argv[:i] + argv[i + 2 :]
 
 
-def tables() -> str:
+def tables(everything: dict) -> str:
+    """The three tables from every (level, cell, planner)'s `Results`."""
     rows, summary, groups = [], [], []
     for level in LEVELS:
-        for key, grid in GRIDS.items():
+        for key in GRIDS:
             world, peds = CELLS[key]
             cell = (world, peds, "global")
-            results = {label: load_results(f"{NAME}/{key}", variant(label, level), grid)
-                       for label in PLANNERS}  # fmt: skip
+            results = {label: everything[(level, key, label)] for label in PLANNERS}
             own_line = {"level": level, "world": world, "peds": peds}
             for label, got in results.items():
                 m = got.metrics(*cell)

@@ -43,7 +43,8 @@ def constructed_run(spec):
     contacts = rng.integers(0, 3, spec.goals)
     trials = {
         i: {"type": "trial", "run_id": spec.run_id, "trial": i, "success": bool(own[i]),
-            "paper_success": bool(paper[i]), "pedestrian_contacts": int(contacts[i])}
+            "paper_success": bool(paper[i]), "pedestrian_contacts": int(contacts[i]),
+            "time": 20.0 + 10.0 * rate + rng.random()}  # the better, the slower here
         for i in range(spec.goals)
     }  # fmt: skip
     n = spec.goals
@@ -137,6 +138,36 @@ def test_all_worlds_pairs_every_planner_with_priest(tmp_path, monkeypatch):
     assert [r["success"] for r in success[:2]] == ["own", "paper"]
     assert all(r["blind"].endswith("▼") for r in success if r["success"] == "own")
     assert all(not r["PRIEST"].endswith(("▲", "▼")) for r in success)
+
+
+def test_every_pair_of_table3_is_compared_on_success_and_time(tmp_path, monkeypatch):
+    files = build("table3_ablation", tmp_path, monkeypatch)
+    pairs = rows(files["table3_ablation_pairs.md"])
+    assert len(pairs) == 6  # 4 variants
+    got = {(r["a"], r["b"]): r for r in pairs}
+    # constructed rates 0.2 / 0.3 / 0.6 / 0.9 over 100 trials
+    assert got[("PRIEST 2 it", "CrowdSurfer")]["own"] == "behind"
+    assert got[("PRIEST 12 it", "CrowdSurfer")]["own"] == "behind"
+    # the constructed times rise by 10 s per unit of rate: the better planner is slower
+    assert got[("PRIEST 2 it", "CrowdSurfer")]["time"] == "faster"
+    assert got[("PRIEST 2 it", "CrowdSurfer")]["time Δ s (a − b)"].startswith("-7.")
+    separated = sum(r["own"] in ("ahead", "behind") for r in pairs)
+    assert f"{separated} of 6 pairs separated on own success" in files["table3_ablation_pairs.md"]
+
+
+def test_difficulty_counts_separated_pairs_per_level(tmp_path, monkeypatch):
+    files = build("difficulty", tmp_path, monkeypatch)
+    summary = rows(files["difficulty_summary.md"])
+    assert [(r["level"], r["world"]) for r in summary[:2]] == [
+        ("invisible", "lobby"), ("invisible", "cumberland")]  # fmt: skip
+    assert len(summary) == 8 and len(rows(files["difficulty.md"])) == 8 * 7
+    assert len(rows(files["difficulty_pairs.md"])) == 8 * 21
+    # constructed rates: CrowdSurfer 0.9 the best, DRL-VO 0.3 the worst braking one, blind 0.05
+    assert all(float(r["best − blind"]) > 0.7 for r in summary)
+    assert all(0.4 < float(r["best − worst non-blind"]) < 0.8 for r in summary)
+    assert all(r["pairs separated"].endswith("of 21 pairs separated on own success")
+               for r in summary)  # fmt: skip
+    assert "Env v0" in files["difficulty.md"]
 
 
 def test_tables_rebuild_bit_for_bit(tmp_path, monkeypatch):
