@@ -1,21 +1,27 @@
 # Set-up and the two everyday commands (README): `make eval` runs the main job (the 20-goal
 # evaluation) on the shipped defaults, `make test` runs the tests. Both create .venv and install
-# everything on first use.
+# everything on first use: the checkout editable (`pip install -e`), so the package that runs is
+# this working tree (setup.py maps planners/, baselines/ and worlds/ into crowdnav_bench) from any
+# directory, the repository root included, and an edit needs no reinstall.
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-STAMP := $(VENV)/.installed
+STAMP := $(VENV)/.installed-editable
 
 EVAL_OUT := results/make_eval
 
-.PHONY: eval demo test lint format bench clean experiments
+.PHONY: install eval demo test lint format bench clean experiments
 
+# Reinstalled when the package's metadata changes. The stamp's name is new with the editable
+# install, so a .venv made by the earlier non-editable recipe is converted on first use.
 $(STAMP): pyproject.toml setup.py constraints.txt
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -c constraints.txt torch==2.13.0
-	$(BIN)/pip install --quiet -c constraints.txt ".[test,ray]"
+	$(BIN)/pip install --quiet -c constraints.txt -e ".[test,ray]"
 	touch $(STAMP)
+
+install: $(STAMP)
 
 eval: $(STAMP)
 	rm -rf $(EVAL_OUT)
@@ -32,12 +38,11 @@ demo: $(STAMP)
 EXPERIMENTS := table3_ablation table2_changed_map table1_comparison all_worlds imported_scenarios \
 	compute_time
 experiments: $(STAMP)
-	$(BIN)/pip install --quiet --no-deps --force-reinstall .
 	for e in $(EXPERIMENTS); do $(BIN)/python experiments/$$e.py --no-progress $(EXPERIMENTS_FLAGS) || exit 1; done
 
-# Tests run against the installed (non-editable) package, from the repository root.
+# Tests run from the repository root against the editable install (this working tree); the
+# plain non-editable install is CI's .ci/plain_install_check.
 test: $(STAMP)
-	$(BIN)/pip install --quiet --no-deps --force-reinstall .
 	$(BIN)/pytest -q -m "not slow"
 
 lint: $(STAMP)

@@ -1,8 +1,11 @@
 """Package mapping that pyproject.toml cannot express on its own.
 
-planners/, baselines/ and worlds/ sit at the top of the repository (DESIGN.md section 2) but
-install as crowdnav_bench.planners, crowdnav_bench.baselines and crowdnav_bench.worlds, so
-site-packages never receives generic top-level names such as ``planners``.
+planners/, baselines/ and worlds/ sit at the top of the repository (docs/architecture.md,
+"Layout") but install as crowdnav_bench.planners, crowdnav_bench.baselines and
+crowdnav_bench.worlds, so site-packages never receives generic top-level names such as
+``planners``. The README's set-up installs the checkout editable (``pip install -e .``): its
+finder maps the same three names onto these folders, so the working tree runs from any
+directory; ``pip install .`` copies them into the wheel (.ci/plain_install_check).
 """
 
 from setuptools import find_packages, setup

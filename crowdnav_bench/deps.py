@@ -34,9 +34,20 @@ def missing(modules: Iterable[str]) -> str | None:
 
 
 def needs(module: str) -> str:
-    """``needs stable-baselines3: pip install stable-baselines3`` for a missing module."""
+    """``needs stable-baselines3: pip install stable-baselines3`` for a missing module.
+
+    A missing part of this package itself (``crowdnav_bench.baselines`` when Python imported
+    the checkout's source folder instead of the install) is not a package to pip install:
+    `repository.missing_module` says what happened. A missing submodule of a third-party
+    package that is installed names the submodule, not the package."""
     top = module.split(".", 1)[0]
+    if top == "crowdnav_bench":
+        from crowdnav_bench.repository import missing_module
+
+        return missing_module(module)
     if top not in PACKAGES:
+        if module != top and importable(top):
+            return f"needs the Python module {module!r}, which the installed {top} lacks"
         return f"needs the Python module {top!r}, which is not installed"
     dist, install = PACKAGES[top]
     return f"needs {dist}: pip install {install}"

@@ -18,9 +18,9 @@ Sections (``--sections``, comma-separated; default all but ``throughput``):
 * ``throughput``: env steps per second of the training env (``make_vec_env`` with the
   TrainSettings defaults, 2 envs; one raw env) and a cProfile of one env.
 
-Run it from outside the checkout (the checkout's ``crowdnav_bench/`` would shadow the package):
+From the repository root, after the README's set-up (``make``, an editable install):
 
-    cd /tmp && python /path/to/scripts/drl_vo_gap.py --episodes 60 --seeds 3
+    python scripts/drl_vo_gap.py --episodes 60 --seeds 3
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Retrain CrowdSurfer on the privileged expert's data (issue 20, item 2) and compare candidates.
 #
-#     bash scripts/retrain_crowdsurfer.sh            # from the checkout, after `pip install .`
+#     bash scripts/retrain_crowdsurfer.sh    # from anywhere, after the README's set-up (`make`)
 #
 # Every step resumes: the training scripts continue from their checkpoints, the evaluations
 # from their results folders (--resume), so rerunning after an interruption continues.
@@ -26,16 +26,14 @@
 #   EVAL_ARGS="--goals 1 --seeds 1" bash scripts/retrain_crowdsurfer.sh
 set -euo pipefail
 
+REPO=$(cd "$(dirname "$0")/.." && pwd)
 PY=${PY:-python}
-DATA=${DATA:-data/crowdsurfer_oracle}
-OUT=${OUT:-planners/crowdsurfer/retrain}
+DATA=${DATA:-$REPO/data/crowdsurfer_oracle}
+OUT=${OUT:-$REPO/planners/crowdsurfer/retrain}
 LATENTS=${LATENTS:-"2 4"}
 mkdir -p "$OUT"
 OUT=$(realpath "$OUT")
 DATA=$(realpath "$DATA")
-REPO=$(pwd)
-# The package's modules, not the checkout's folders (which shadow them when run from here).
-cd /tmp
 
 # 1. VQ-VAE per L (about 5 min each on two threads with the first data set).
 for L in $LATENTS; do

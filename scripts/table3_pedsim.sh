@@ -4,17 +4,16 @@
 # CrowdSurfer, then CrowdSurfer paired against each. With the default crowd every planner sits at
 # 0.94-0.99 there (experiments/table3_ablation.py), too close to the ceiling to rank them.
 #
-#     bash scripts/table3_pedsim.sh        # from the checkout, after `pip install .`
+#     bash scripts/table3_pedsim.sh        # from anywhere, after the README's set-up (`make`)
 #
 # Each sweep resumes (--resume) when its folder exists. About 22 min on two workers.
 set -euo pipefail
 
+REPO=$(cd "$(dirname "$0")/.." && pwd)
 PY=${PY:-python}
-OUT=${OUT:-planners/crowdsurfer/retrain/table3_pedsim}
+OUT=${OUT:-$REPO/planners/crowdsurfer/retrain/table3_pedsim}
 mkdir -p "$OUT"
 OUT=$(realpath "$OUT")
-# The package's modules, not the checkout's folders (which shadow them when run from here).
-cd /tmp
 
 evaluate() {  # name, planner, extra crowdnav-eval arguments...
     local name=$1 planner=$2

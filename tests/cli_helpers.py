@@ -44,8 +44,8 @@ sys.meta_path.insert(0, _Unimportable())
 
 
 def run_without(tmp_path, packages, module, *argv):
-    """``python -m module argv`` in a fresh interpreter (cwd ``tmp_path``, so the installed
-    package runs) in which the top-level ``packages`` cannot be imported."""
+    """``python -m module argv`` in a fresh interpreter (started in ``tmp_path``, where its
+    relative paths land) in which the top-level ``packages`` cannot be imported."""
     site = tmp_path / "unimportable"
     site.mkdir(exist_ok=True)
     (site / "sitecustomize.py").write_text(UNIMPORTABLE)

@@ -1,12 +1,15 @@
 """The CPU-independent exp, sin, cos and atan2 against the C library, on the ranges they serve."""
 
 import math
+from pathlib import Path
 
 import numba
 import numpy as np
 import pytest
 
 from crowdnav_bench import fpmath
+
+ROOT = Path(__file__).resolve().parents[1]  # the repository root: subprocesses start there
 
 
 def ulps(a: float, b: float) -> float:
@@ -112,8 +115,7 @@ def test_vectorised_forms_give_the_same_bits_when_compiled_for_a_generic_cpu(tmp
 
     def digest(extra: dict) -> str:
         env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / ("-".join(extra) or "host")), **extra)
-        # from a scratch folder: the checkout's crowdnav_bench/ would shadow the installed one
-        out = subprocess.run([sys.executable, "-c", _GENERIC_SCRIPT], env=env, cwd=tmp_path,
+        out = subprocess.run([sys.executable, "-c", _GENERIC_SCRIPT], env=env, cwd=ROOT,
                              capture_output=True, text=True)  # fmt: skip
         assert out.returncode == 0, out.stderr
         return out.stdout.strip()

@@ -1,8 +1,13 @@
-"""The installed distribution: mapped subpackages, package data, no generic top-level names."""
+"""The installed distribution: mapped subpackages, package data, no generic top-level names;
+the checkout as a working tree (the README's set-up installs it editable), and the one-line
+diagnosis when Python imports the checkout's source folder without that install."""
 
 import json
 import subprocess
 import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
 
 CODE = """
 import importlib.resources, importlib.util, json
@@ -22,7 +27,7 @@ print(json.dumps({
 """
 
 
-def test_imports_from_any_directory(tmp_path):
+def test_imports_from_outside_the_checkout(tmp_path):
     out = subprocess.run(
         [sys.executable, "-c", CODE], cwd=tmp_path, capture_output=True, text=True, check=True
     )
@@ -73,3 +78,84 @@ def test_the_plain_install_brings_the_learned_planners_and_the_recorder():
     assert {"torch", "stable-baselines3", "rerun-sdk"} <= plain, plain
     for module in ("torch", "stable_baselines3", "rerun", "rerun_cli"):
         assert importlib.util.find_spec(module) is not None, module
+
+
+CHECKOUT = """
+import json
+import crowdnav_bench, crowdnav_bench.baselines, crowdnav_bench.planners, crowdnav_bench.worlds
+from crowdnav_bench.planning import make_planner
+from crowdnav_bench.repository import checkout_root
+make_planner("priest")
+print(json.dumps([crowdnav_bench.__file__, *(list(m.__path__) for m in (
+    crowdnav_bench.planners, crowdnav_bench.baselines, crowdnav_bench.worlds)),
+    str(checkout_root())]))
+"""
+
+
+def test_the_checkout_is_a_working_tree_from_its_root():
+    """From the repository root (where ``python -c`` finds the checkout's crowdnav_bench/ first)
+    the mapped folders are the checkout's own: the set-up's editable install (make install)."""
+    out = subprocess.run([sys.executable, "-c", CHECKOUT], cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-2000:]
+    package, planners, baselines, worlds, root = json.loads(out.stdout.strip().splitlines()[-1])
+    assert Path(package) == ROOT / "crowdnav_bench" / "__init__.py"
+    assert [planners, baselines, worlds] == [
+        [str(ROOT / f)] for f in ("planners", "baselines", "worlds")
+    ]
+    assert Path(root) == ROOT
+
+
+# The checkout's source folder without the editable install's finder: what a non-editable
+# install gives when Python starts in the repository root.
+SHADOWED = """
+import sys
+sys.meta_path[:] = [f for f in sys.meta_path
+                    if not getattr(f, "__module__", "").startswith("__editable__")]
+from crowdnav_bench.planning import make_planner
+try:
+    make_planner("priest")
+except Exception as exc:
+    print(exc)
+"""
+
+
+def test_a_shadowed_checkout_is_diagnosed_truthfully():
+    out = subprocess.run([sys.executable, "-c", SHADOWED], cwd=ROOT, capture_output=True,
+                         text=True, check=True)  # fmt: skip
+    message = out.stdout.strip()
+    assert "unknown planner 'priest'" in message
+    assert "which is not installed" not in message  # crowdnav_bench itself was imported
+    assert (
+        f"came from the source folder {ROOT / 'crowdnav_bench'}, which has no baselines/" in message
+    )
+    assert f"pip install -e {ROOT}" in message
+
+
+def test_a_missing_module_is_named_for_what_it_is():
+    from crowdnav_bench.deps import needs
+
+    assert (
+        needs("stable_baselines3.ppo") == "needs stable-baselines3: pip install stable-baselines3"
+    )
+    assert needs("no_such_package.sub") == (
+        "needs the Python module 'no_such_package', which is not installed"
+    )
+    assert needs("numpy.no_such_module") == (
+        "needs the Python module 'numpy.no_such_module', which the installed numpy lacks"
+    )
+    assert needs("crowdnav_bench.no_such_module").startswith(
+        "no module 'crowdnav_bench.no_such_module' in crowdnav_bench at "
+    )
+
+
+def test_repository_paths_do_not_depend_on_the_working_directory(tmp_path, monkeypatch):
+    from crowdnav_bench.planners.crowdsurfer.train_vqvae import VqvaeSettings
+    from crowdnav_bench.repository import checkout_root, repo_path
+
+    monkeypatch.chdir(tmp_path)
+    root = checkout_root()
+    if root is None:  # an installed copy: relative, under wherever the command runs
+        assert repo_path("data") == Path("data")
+    else:
+        assert root == ROOT and repo_path("data", "x") == ROOT / "data" / "x"
+        assert Path(VqvaeSettings().data) == ROOT / "data" / "crowdsurfer_oracle"

@@ -35,6 +35,7 @@ import torch
 
 from crowdnav_bench.artifacts import record_checksum
 from crowdnav_bench.planning import discover, make_planner
+from crowdnav_bench.repository import repo_path
 
 from .actions import ActionScaler
 from .preprocess import DrlVoPreprocessor, PreprocessConfig, compose_image, subgoal
@@ -63,7 +64,7 @@ class ImitationSettings:
     lr: float = 1e-3
     gamma: float = 0.995  # of the returns the value head is fitted to (PPO's)
     log_std_init: float = -1.0
-    data_dir: str = "data/drl_vo_dagger"
+    data_dir: str = str(repo_path("data", "drl_vo_dagger"))  # the repository's, not ./data
     out: str = str(HERE / "checkpoints" / "drl_vo_dagger.pt")
 
     def __post_init__(self) -> None:

@@ -24,6 +24,8 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
+from crowdnav_bench.repository import repo_path
+
 from .data.dataset import keep_shard_fraction, load_shards, split
 from .models import ConditionalPixelCNN, PerceptionNet, TrajectoryVQVAE
 from .options import parse_settings
@@ -43,7 +45,7 @@ from .weights import DEFAULT_WEIGHTS, save_weights
 
 @dataclass(frozen=True)
 class PixelcnnSettings:
-    data: str = "data/crowdsurfer_oracle"
+    data: str = str(repo_path("data", "crowdsurfer_oracle"))  # the repository's, not ./data
     out_dir: str = str(HERE)  # holds checkpoints/ and curves/
     vqvae_tag: str = ""
     tag: str = ""

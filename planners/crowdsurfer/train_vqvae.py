@@ -21,6 +21,8 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
+from crowdnav_bench.repository import repo_path
+
 from .data.dataset import keep_shard_fraction, load_shards, split
 from .models import TrajectoryVQVAE
 from .options import parse_settings
@@ -38,7 +40,7 @@ from .training import (
 
 @dataclass(frozen=True)
 class VqvaeSettings:
-    data: str = "data/crowdsurfer_oracle"
+    data: str = str(repo_path("data", "crowdsurfer_oracle"))  # the repository's, not ./data
     out_dir: str = str(HERE)  # holds checkpoints/ and curves/
     tag: str = ""
     num_latents: int = 4

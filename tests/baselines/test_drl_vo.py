@@ -4,6 +4,7 @@ import math
 import subprocess
 import sys
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -338,7 +339,6 @@ def test_bounded_mean_stays_in_the_action_box_and_round_trips(tmp_path):
 
 def test_action_stats_script_sees_a_saturated_speed_mean(tmp_path):
     import importlib.util
-    from pathlib import Path
 
     script = Path(__file__).resolve().parents[2] / "scripts" / "drl_vo_action_stats.py"
     spec = importlib.util.spec_from_file_location("drl_vo_action_stats", script)
@@ -376,15 +376,15 @@ def test_missing_and_corrupt_weights_give_clear_errors(tmp_path):
         load_policy(wrong)
 
 
-def test_registered_lazily_without_importing_torch(tmp_path):
+def test_registered_lazily_without_importing_torch():
     code = (
         "import sys, crowdnav_bench; from crowdnav_bench.planning import discover, "
         "available_planners; discover(); assert 'drl_vo' in available_planners(); "
         "assert 'torch' not in sys.modules, 'torch imported by discovery'"
     )
-    # cwd outside the checkout: `python -c` puts the cwd first on sys.path, and the source
-    # tree's crowdnav_bench/ would shadow the installed package that maps baselines/ inside it.
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=tmp_path)
+    # From the repository root, where `python -c` finds the checkout's crowdnav_bench/ first:
+    # the editable install still maps baselines/ into it.
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=Path(__file__).parents[2])
 
 
 def test_continuing_crowd_keeps_the_crowd_between_episodes():

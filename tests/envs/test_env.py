@@ -4,6 +4,7 @@ import multiprocessing as mp
 import subprocess
 import sys
 import warnings
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -14,29 +15,28 @@ import crowdnav_bench
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 from crowdnav_bench.world.geometry import signed_distance, static_geometry
 
+ROOT = Path(__file__).resolve().parents[2]  # the repository root: subprocesses start there
 IDS = crowdnav_bench.ALL_ENV_IDS  # the standard v0 and the v1 of the earlier stored results
 WORLDS = ("Lobby", "Cumberland", "Freiburg", "Autolab", "Square", "Hospital")
 
 
-def test_all_six_ids_registered_on_import_without_torch(tmp_path):
+def test_all_six_ids_registered_on_import_without_torch():
     assert set(crowdnav_bench.ENV_IDS) == {f"CrowdNav-{w}-v0" for w in WORLDS}
     assert set(IDS) == {f"CrowdNav-{w}-v{n}" for w in WORLDS for n in (0, 1)}
     code = "import sys, crowdnav_bench; assert 'torch' not in sys.modules; print('ok')"
-    # cwd outside the checkout, so the installed package is what gets imported
     out = subprocess.run(
-        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
     )
     assert out.stdout.strip() == "ok"
 
 
-def test_make_with_module_prefix_in_a_fresh_interpreter(tmp_path):
+def test_make_with_module_prefix_in_a_fresh_interpreter():
     code = (
         "import gymnasium as gym; env = gym.make('crowdnav_bench:CrowdNav-Lobby-v0');"
         "obs, _ = env.reset(seed=0); print(obs['scan'].shape)"
     )
-    # cwd outside the checkout, so the installed package is what gets imported
     out = subprocess.run(
-        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
     )
     assert out.stdout.strip() == "(1080,)"
 

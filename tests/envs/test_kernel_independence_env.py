@@ -1,8 +1,8 @@
 """The simulator's results must not depend on the CPU kernels its libraries pick (issue 19's
 rule, for the env itself): seeded random rollouts give the same digest of every observation and
 reward with numba compiling for a generic x86-64 CPU, with glibc's libm taking its non-FMA
-variants, and with numpy dispatching as on an AVX2 CPU, as on this host. The children run in a
-scratch folder (the checkout would shadow the installed package), with fresh numba caches."""
+variants, and with numpy dispatching as on an AVX2 CPU, as on this host. The children run from
+the repository root, with fresh numba caches."""
 
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ def _digests(tmp_path, name: str, overrides: dict) -> str:
     cache = "generic" if "NUMBA_CPU_NAME" in overrides else "host"
     env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "NPY_"))}
     env.update(NUMBA_CACHE_DIR=str(tmp_path / f"numba-{cache}"), OMP_NUM_THREADS="1", **overrides)
-    out = subprocess.run([sys.executable, "-c", _ROLLOUTS], env=env, cwd=tmp_path,
+    out = subprocess.run([sys.executable, "-c", _ROLLOUTS], env=env, cwd=TESTS.parent,
                          capture_output=True, text=True)  # fmt: skip
     assert out.returncode == 0, f"{name}: {out.stderr}"
     return out.stdout.strip()

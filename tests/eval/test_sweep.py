@@ -6,12 +6,15 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
 from crowdnav_bench.eval import ResultsStore, deterministic_view, expand_sweep, run_sweep
 from crowdnav_bench.eval.cli import main
 from crowdnav_bench.eval.executors import ray_available
+
+ROOT = Path(__file__).resolve().parents[2]  # the repository root: subprocesses start there
 
 
 def sweep(world, seeds=(0, 1), planners=("pure_pursuit", "dwa")):
@@ -52,9 +55,8 @@ def test_kill_half_way_then_resume_gives_the_same_summary(crowd_world, tmp_path)
     out = tmp_path / "killed"
     argv = ["--planner", "pure_pursuit,dwa", "--world", crowd_world, "--peds", "4", "--goals", "3",
             "--seeds", "2", "--time-limit", "30", "--no-progress", "--out", str(out)]  # fmt: skip
-    # cwd outside the checkout: `python -m` puts the cwd first on sys.path, and the source tree's
-    # crowdnav_bench/ would shadow the installed package (which maps planners/ inside it).
-    proc = subprocess.Popen([sys.executable, "-m", "crowdnav_bench.eval.cli", *argv], cwd=tmp_path,
+    # From the repository root, as a user of the checkout starts it.
+    proc = subprocess.Popen([sys.executable, "-m", "crowdnav_bench.eval.cli", *argv], cwd=ROOT,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
     trials = out / "trials.jsonl"
     deadline = time.monotonic() + 120

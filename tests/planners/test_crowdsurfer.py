@@ -422,13 +422,13 @@ def test_altered_or_unrecorded_checkpoints_are_refused(tiny_data, tmp_path):
         save_checkpoint({"epoch": 1, "metrics": {"x": np.zeros(2)}}, tmp_path / "bad.pt")
 
 
-def test_registered_lazily_without_importing_torch(tmp_path):
+def test_registered_lazily_without_importing_torch():
     code = (
         "import sys, crowdnav_bench; from crowdnav_bench.planning import discover, "
         "available_planners; discover(); assert 'crowdsurfer' in available_planners(); "
         "assert 'torch' not in sys.modules, 'torch imported by discovery'"
     )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=tmp_path)
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=Path(__file__).parents[2])
 
 
 def test_shipped_prior_passes_an_obstacle_on_both_sides():

@@ -20,6 +20,7 @@ import platform
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from kernels import (
@@ -31,6 +32,7 @@ from kernels import (
     strip_timing,
 )
 
+ROOT = Path(__file__).resolve().parents[2]  # the repository root: subprocesses start there
 PLANNERS = ["crowdsurfer", "drl_vo"]
 # What the torch planners used to depend on (each moved the shipped networks' outputs here).
 TORCH_CONSERVATIVE = {"ATEN_CPU_CAPABILITY": "default", "ONEDNN_MAX_CPU_ISA": "SSE41",
@@ -61,13 +63,12 @@ print(json.dumps({"digest": h, "capability": torch.backends.cpu.get_cpu_capabili
 """
 
 
-def probe(env_overrides: dict[str, str], cwd) -> dict:
+def probe(env_overrides: dict[str, str]) -> dict:
     import os
 
     env = {**os.environ, "OMP_NUM_THREADS": "1", **env_overrides}
-    # cwd away from the checkout: its crowdnav_bench/ would shadow the installed package
     out = subprocess.run([sys.executable, "-c", PROBE], env=env, capture_output=True,
-                         text=True, check=True, cwd=cwd).stdout  # fmt: skip
+                         text=True, check=True, cwd=ROOT).stdout  # fmt: skip
     return json.loads(out.strip().splitlines()[-1])
 
 
@@ -107,7 +108,7 @@ def runs(tmp_path_factory):
     shim, shim_env = blas_shim(tmp)
     host = start_cell(PLANNERS, shim_env, tmp / "numba-host", preload=shim, asm=True)
     generic = start_cell(PLANNERS, GENERIC, tmp / "numba-generic")
-    out = {"probe/host": probe({}, tmp), "probe/torch": probe(TORCH_CONSERVATIVE, tmp)}
+    out = {"probe/host": probe({}), "probe/torch": probe(TORCH_CONSERVATIVE)}
     out["host"] = host.result()
     children = {"torch": start_cell(PLANNERS, TORCH_CONSERVATIVE, tmp / "numba-host")}
     stream = record_stream(tmp / "stream.npz", CONTROL_PERIOD)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +20,7 @@ from crowdnav_bench.sim.grid_search import cheapest_path
 from crowdnav_bench.world.geometry import signed_distance, static_geometry
 from crowdnav_bench.world.loader import load_world, parse_world
 
+ROOT = Path(__file__).resolve().parents[2]  # the repository root: subprocesses start there
 each_search = pytest.mark.parametrize("search", SEARCHES)
 
 
@@ -188,8 +190,7 @@ def test_astar_paths_are_the_same_with_numba_compiling_for_a_generic_cpu(tmp_pat
 
     def digest(extra: dict) -> str:
         env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "-".join(extra) or "host"), **extra)
-        # from a scratch folder: the checkout's crowdnav_bench/ would shadow the installed one
-        out = subprocess.run([sys.executable, "-c", _PATHS_SCRIPT], env=env, cwd=tmp_path,
+        out = subprocess.run([sys.executable, "-c", _PATHS_SCRIPT], env=env, cwd=ROOT,
                              capture_output=True, text=True)  # fmt: skip
         assert out.returncode == 0, out.stderr
         return out.stdout.strip()

@@ -38,6 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
+from crowdnav_bench.repository import repo_path
+
 from ..options import parse_settings
 from .dataset import obstacle_ahead
 
@@ -50,7 +52,7 @@ ROUTE_END_CLEARANCE = 1.0  # m from a sparse shard's trial start or goal to any 
 
 @dataclass(frozen=True)
 class CollectSettings:
-    out: str = "data/crowdsurfer_oracle"  # the shipped weights' data (in the repository)
+    out: str = str(repo_path("data", "crowdsurfer_oracle"))  # the shipped weights' data
     world: str = "lobby"
     peds: int = 35
     shards: int = 96
