@@ -1,4 +1,5 @@
-"""The planner interface, the planner registry and planner discovery (DESIGN.md §7).
+"""The planner interface, the planner registry and planner discovery (docs/architecture.md,
+"Layers": planners plug in, the library never imports them).
 
 Every planner the evaluator runs satisfies `Planner`: it declares its name and control period,
 is reset at the start of every trial with the env's static metadata (`CrowdNavEnv.env_info()`

@@ -1,8 +1,8 @@
 """Planner debug layers: a planner's robot-frame trajectories drawn in the world frame.
 
-Planners never import rerun (DESIGN.md section 7); they leave arrays in ``planner.debug`` and
-this module turns the ones it knows into line strips. Known keys and how they are drawn, after
-the CrowdSurfer paper's qualitative figure:
+Planners never import rerun (docs/architecture.md, "Rules the code keeps"); they leave arrays
+in ``planner.debug`` and this module turns the ones it knows into line strips. Known keys and
+how they are drawn, after the CrowdSurfer paper's qualitative figure:
 
 * ``prior`` / ``prior_samples`` (CrowdSurfer's VQ-VAE samples), ``samples`` (PRIEST's Gaussian
   samples), ``rollouts`` (DWA): grey;

@@ -1,4 +1,4 @@
-"""A 2D lidar by closed-form ray casting (DESIGN.md §4).
+"""A 2D lidar by closed-form ray casting (docs/architecture.md, "One control step").
 
 Instead of testing every beam against every edge, each edge and each disc is turned into the
 range of beam indices it can cover (its angular interval seen from the sensor), and only those

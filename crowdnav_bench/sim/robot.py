@@ -1,4 +1,5 @@
-"""The robot: a unicycle with velocity limits and a velocity smoother (DESIGN.md §4)."""
+"""The robot: a unicycle with velocity limits and a velocity smoother (docs/architecture.md,
+"One control step")."""
 
 from __future__ import annotations
 

@@ -1,8 +1,9 @@
 """One simulated world: robot, crowd, walls, lidar, stepped at the control period.
 
-`Simulator.step(cmd)` runs the data flow of DESIGN.md §3: clip and smooth the command, then for
-each physics substep compute social forces, hand velocities to pymunk, step it, record contacts
-and sweep the robot's motion against static geometry. Sensors are read on demand.
+`Simulator.step(cmd)` runs one control step (docs/architecture.md, "One control step"): clip
+and smooth the command, then for each physics substep compute social forces, hand velocities to
+pymunk, step it, record contacts and sweep the robot's motion against static geometry. Sensors
+are read on demand.
 """
 
 from __future__ import annotations
