@@ -61,7 +61,8 @@ def test_one_stored_run_reruns_bit_for_bit(table, variant):
     stored = min(summary["runs"], key=lambda r: r["spec"]["seed"])
     run = list(iter_run(RunSpec.from_dict(stored["spec"])))[-1]
     assert run["run_id"] == stored["run_id"]
-    assert run["metrics"] == stored["metrics"]
+    # Every stored figure reproduced exactly, none missing; figures added since may be new.
+    assert {k: run["metrics"].get(k, "missing") for k in stored["metrics"]} == stored["metrics"]
 
 
 @pytest.mark.parametrize("name", COMMITTED)

@@ -1,11 +1,13 @@
 """Two result folders, paired seed by seed: which planner is ahead, at 95 %.
 
-    python -m crowdnav_bench.eval.compare OUT_A OUT_B
+    python -m crowdnav_bench.eval.compare OUT_A OUT_B [--metric spl,avg_time ...]
 
 Each folder is a `crowdnav-eval --out` folder. Every cell (world, pedestrians, mode) finished
-in both is compared with `crowdnav_bench.eval.stats.paired_comparison` on both success rates
-(A minus B, verdicts for A). A cell whose seeds differ between the folders is refused, naming
-them; a cell in only one folder is listed and skipped. Exit status 2 on unusable input.
+in both is compared with `crowdnav_bench.eval.stats.paired_comparison` (A minus B, verdicts for
+A) on both success rates, or on the run-level metrics named by ``--metric`` (`DIRECTION` lists
+them; the verdict of a metric where less is better is turned round, so "ahead" always means A
+is better). A cell whose seeds differ between the folders is refused, naming them; a cell in
+only one folder is listed and skipped. Exit status 2 on unusable input.
 """
 
 from __future__ import annotations
@@ -19,6 +21,21 @@ from crowdnav_bench.eval.spec import RunSpec
 from crowdnav_bench.eval.stats import paired_comparison
 
 RATES = (("success_rate", "own"), ("paper_success_rate", "paper"))
+# Run-level metrics that can be compared -> whether a higher value is better.
+DIRECTION = {
+    "success_rate": True, "paper_success_rate": True, "spl": True,
+    "pedestrian_contacts_per_trial": False, "avg_time": False, "avg_path_length": False,
+    "avg_speed": True, "pedestrian_collisions": False, "static_collisions": False,
+    "timeouts": False, "planner_errors": False, "min_pedestrian_distance": True,
+    "mean_min_pedestrian_distance": True, "personal_space_time": False,
+    "personal_space_fraction": False, "path_irregularity": False,
+    "min_time_to_collision": True, "mean_min_time_to_collision": True,
+    "mean_acceleration": False, "max_acceleration": False, "mean_jerk": False,
+    "max_jerk": False, "stalled_time": False, "progress_failures": False,
+    "min_static_clearance": True, "mean_static_clearance": True, "intimate_zone_time": False,
+    "personal_zone_time": False, "social_zone_time": False, "pedestrian_delay": False,
+    "pedestrian_delay_fraction": False,
+}  # fmt: skip
 
 
 def load(out: str) -> tuple[dict[tuple, list[dict]], dict[str, dict[int, dict]]]:
@@ -38,8 +55,13 @@ def load(out: str) -> tuple[dict[tuple, list[dict]], dict[str, dict[int, dict]]]
     return cells, stored.trials
 
 
-def compare(out_a: str, out_b: str) -> list[str]:
-    """The report's lines."""
+def compare(out_a: str, out_b: str, metrics: Sequence[str] | None = None) -> list[str]:
+    """The report's lines; ``metrics``: names from `DIRECTION` (default: both success rates)."""
+    unknown = [m for m in metrics or () if m not in DIRECTION]
+    if unknown:
+        raise ResultsError(f"unknown metric(s) {', '.join(unknown)}; known: {', '.join(DIRECTION)}")
+    labels = dict(RATES)
+    wanted = list(metrics) if metrics else [m for m, _ in RATES]
     (cells_a, trials_a), (cells_b, trials_b) = load(out_a), load(out_b)
     lines = [f"A = {out_a}", f"B = {out_b}", "A minus B, paired by seed, [95 % interval]"]
     for cell in [c for c in cells_a if c not in cells_b] + [c for c in cells_b if c not in cells_a]:
@@ -47,27 +69,43 @@ def compare(out_a: str, out_b: str) -> list[str]:
     for cell in [c for c in cells_a if c in cells_b]:
         runs_a, runs_b = cells_a[cell], cells_b[cell]
         parts = []
-        for metric, rule in RATES:
-            if metric not in runs_a[0]["metrics"] or metric not in runs_b[0]["metrics"]:
-                continue  # results from before the two success rates
+        for metric in wanted:
+            name = labels.get(metric, metric)
+            if not all(any(r["metrics"].get(metric) is not None for r in runs)
+                       for runs in (runs_a, runs_b)):  # fmt: skip
+                if metrics:  # asked for by name: say so; the default rates skip old results
+                    parts.append(f"{name}: no values")
+                continue
             try:
-                got = paired_comparison(runs_a, runs_b, trials_a, trials_b, metric=metric)
+                got = paired_comparison(runs_a, runs_b, trials_a, trials_b, metric=metric,
+                                        higher_is_better=DIRECTION[metric])  # fmt: skip
             except ValueError as exc:
                 raise ResultsError(f"cell {'/'.join(map(str, cell))}: {exc}") from exc
-            parts.append(f"{rule} {got['a']:.2f} vs {got['b']:.2f}: {got['difference']:+.2f} "
-                         f"[{got['lo']:+.2f}, {got['hi']:+.2f}] {got['verdict']}")  # fmt: skip
+            parts.append(_part(name, got, rate=metric in labels))
         seeds = len(runs_a)
         lines.append(f"{'/'.join(map(str, cell))} ({seeds} seeds): " + "; ".join(parts))
     return lines
+
+
+def _part(name: str, got: dict, rate: bool) -> str:
+    f = ".2f" if rate else ".3g"
+    text = f"{name} {got['a']:{f}} vs {got['b']:{f}}: {got['difference']:+{f}}"
+    if got["lo"] is None:
+        return text + " (one seed: no verdict)"
+    return text + f" [{got['lo']:+{f}}, {got['hi']:+{f}}] {got['verdict']}"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="crowdnav_bench.eval.compare", description=__doc__)
     parser.add_argument("out_a", metavar="OUT_A")
     parser.add_argument("out_b", metavar="OUT_B")
+    parser.add_argument("--metric", action="append", metavar="NAME",
+                        help="run-level metric(s) to compare, comma-separated or repeated "
+                        f"(default: both rates); one of {', '.join(DIRECTION)}")  # fmt: skip
     args = parser.parse_args(argv)
+    metrics = [m.strip() for item in args.metric or () for m in item.split(",") if m.strip()]
     try:
-        print("\n".join(compare(args.out_a, args.out_b)))
+        print("\n".join(compare(args.out_a, args.out_b, metrics)))
     except ResultsError as exc:
         print(f"compare: error: {exc}", file=sys.stderr)
         return 2

@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from crowdnav_bench.eval.social_metrics import social_summary
+
 PERSONAL_SPACE = 1.2  # m, gap between the robot's and a pedestrian's discs (Hall's zone)
 FAILURES = ("pedestrian_collision", "static_collision", "timeout", "planner_error")
 
@@ -24,7 +26,8 @@ FAILURES = ("pedestrian_collision", "static_collision", "timeout", "planner_erro
 class TrialMeter:
     """Accumulates one trial's measurements step by step."""
 
-    def __init__(self, start_pose: Sequence[float], goal: Sequence[float], dt: float):
+    def __init__(self, start_pose: Sequence[float], goal: Sequence[float], dt: float, social=None):
+        self.social = social  # a social_metrics.SocialMeter, stepped by the protocol, or None
         self.start = np.asarray(start_pose, dtype=float)
         self.goal = np.asarray(goal, dtype=float)
         self.dt = dt
@@ -81,6 +84,7 @@ class TrialMeter:
             "goal": self.goal.tolist(),
             "end": self.prev.tolist(),
             "compute_us": self.compute_us,
+            **(self.social.record(success, self.path_length) if self.social else {}),
         }
 
 
@@ -119,6 +123,7 @@ def run_summary(trials: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         ),
         "path_irregularity": _mean(irregular),
         "sim_time": round(total_time, 9),
+        **social_summary(trials),
     }
     steps = np.concatenate([np.asarray(t["compute_us"], float) for t in trials] or [np.zeros(0)])
     timing = {

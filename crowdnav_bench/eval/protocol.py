@@ -27,6 +27,7 @@ import numpy as np
 
 from crowdnav_bench.eval.metrics import TrialMeter, run_summary
 from crowdnav_bench.eval.platform import fingerprint
+from crowdnav_bench.eval.social_metrics import SocialMeter
 from crowdnav_bench.eval.spec import RunSpec
 from crowdnav_bench.sim.global_planner import NoPathError
 
@@ -199,7 +200,8 @@ def wait_until_clear(env, spot: tuple[float, float, float]) -> float:
 def run_trial(
     env, planner, obs, info, seed: int, step_deadline: float | None = None, recorder=None
 ) -> dict[str, Any]:
-    meter = TrialMeter(info["pose"], env.goal, env.cfg.control_period)
+    social = SocialMeter.for_env(env, info["pose"])
+    meter = TrialMeter(info["pose"], env.goal, env.cfg.control_period, social)
     record = _run_trial(env, planner, obs, meter, seed, step_deadline, recorder)
     record["time_limit"] = float(env.time_limit)
     return record
@@ -220,6 +222,7 @@ def _run_trial(env, planner, obs, meter: TrialMeter, seed, step_deadline, record
             return meter.record("planner_error", env.trial_time, _failure(exc, "act"))
         obs, _, terminated, truncated, info = env.step(command)
         meter.step(info["pose"], info["min_pedestrian_distance"], elapsed, info["contacts"])
+        meter.social.step_env(env)
         if recorder is not None:
             recorder.log_step(env, obs, info, getattr(planner, "debug", None), elapsed)
         if terminated or truncated:

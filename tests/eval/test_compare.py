@@ -37,3 +37,35 @@ def test_refuses_folders_on_other_seeds(folders, capsys):
 def test_refuses_a_folder_without_results(folders, tmp_path, capsys):
     assert compare.main([str(folders / "dwa"), str(tmp_path)]) == 2
     assert "has no results" in capsys.readouterr().err
+
+
+def test_paired_verdicts_on_named_metrics(folders, capsys):
+    from crowdnav_bench.eval.compare import DIRECTION
+
+    capsys.readouterr()
+    argv = [str(folders / "dwa"), str(folders / "pure_pursuit")]
+    assert compare.main([*argv, "--metric", "spl", "--metric", "mean_jerk,stalled_time"]) == 0
+    cell = [x for x in capsys.readouterr().out.splitlines() if "(2 seeds)" in x][0]
+    parts = cell.split(": ", 1)[1].split("; ")
+    assert [p.split()[0] for p in parts] == ["spl", "mean_jerk", "stalled_time"], cell
+    for part in parts:
+        assert part.endswith(("ahead", "level", "behind")) or "no values" in part, part
+    assert DIRECTION["spl"] and not DIRECTION["mean_jerk"]
+    assert compare.main([*argv, "--metric", "nonsense"]) == 2
+    assert "unknown metric(s) nonsense" in capsys.readouterr().err
+
+
+def test_a_lower_is_better_metric_turns_the_verdict_round():
+    from crowdnav_bench.eval.stats import paired_comparison
+
+    def runs(values, metric):
+        return [{"run_id": f"r{s}", "spec": {"seed": s}, "metrics": {"trials": 20, metric: v}}
+                for s, v in enumerate(values)]  # fmt: skip
+
+    a, b = [1.0, 1.1, 0.9, 1.0], [2.0, 2.2, 2.1, 1.9]  # A clearly lower
+    for metric, verdict in (("stalled_time", "ahead"), ("spl", "behind")):
+        from crowdnav_bench.eval.compare import DIRECTION
+
+        got = paired_comparison(runs(a, metric), runs(b, metric), metric=metric,
+                                higher_is_better=DIRECTION[metric])  # fmt: skip
+        assert got["verdict"] == verdict
