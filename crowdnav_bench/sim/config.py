@@ -1,4 +1,5 @@
-"""Settings of the simulator, one dataclass per part; defaults are the benchmark's (DESIGN.md §4).
+"""Settings of the simulator, one dataclass per part; defaults are the benchmark's
+(docs/architecture.md, "Rules the code keeps").
 
 Every field is recorded in result files, so changing a default changes the benchmark: bump the
 env version when you do.
