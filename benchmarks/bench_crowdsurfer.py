@@ -2,6 +2,7 @@
 
     python benchmarks/bench_crowdsurfer.py [--steps 100] [--samples 50] [--weights PATH]
     python benchmarks/bench_crowdsurfer.py --latents 2,4,8     # sampling cost against L
+    python benchmarks/bench_crowdsurfer.py --old-rev cbccce6   # act, old PRIEST against new
 
 Scene: the PRIEST benchmark's corridor (100 static points after downsampling, 10 tracked
 pedestrians), a fresh random variant every step. Stages: features + perception net, the
@@ -10,7 +11,10 @@ PRIEST iterations from the decoded population. The networks run on the planner's
 kernel-independent float64 path (planners/crowdsurfer/inference.py). Prints median and p95 of
 each and of the total. ``--latents`` instead times sampling + decoding alone for networks of
 the shipped sizes with L latent codes each (untrained weights: the cost depends on them only
-through how many drawn prefixes coincide).
+through how many drawn prefixes coincide). ``--old-rev`` times whole `act` calls of two
+planners on the same scenes, alternating step by step in one process: this checkout's, and one
+whose PRIEST is that revision's ``planners/priest`` (bench_priest.old_priest); the networks
+are the same. Their outputs are compared bit for bit too.
 """
 
 from __future__ import annotations
@@ -25,7 +29,7 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
-from bench_priest import make_scene  # noqa: E402
+from bench_priest import make_scene, old_priest, paired, report  # noqa: E402
 
 from crowdnav_bench.planners.crowdsurfer.inference import ExactDecoder, ExactSampler  # noqa: E402
 from crowdnav_bench.planners.crowdsurfer.models import (  # noqa: E402
@@ -74,6 +78,25 @@ def sampling_cost(num_latents: int, samples: int, steps: int) -> np.ndarray:
     return 1e3 * np.asarray(times)
 
 
+def compare_old(args: argparse.Namespace) -> None:
+    old = old_priest(args.old_rev)
+
+    def make_old() -> CrowdSurferPlanner:
+        planner = CrowdSurferPlanner(weights=args.weights, num_samples=args.samples, threads=1)
+        p = planner.priest
+        planner.priest = old.PriestPlanner(config=p.config)  # the same settings, old code
+        return planner
+
+    def make_new() -> CrowdSurferPlanner:
+        return CrowdSurferPlanner(weights=args.weights, num_samples=args.samples, threads=1)
+
+    print(
+        f"CrowdSurfer act, {args.samples} samples, 2 PRIEST iterations; old = PRIEST of "
+        f"{args.old_rev}, new = this checkout's; {args.steps} steps each, alternating"
+    )
+    report("crowdsurfer act", paired(make_old, make_new, args.steps, args.seed))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=100)
@@ -81,8 +104,11 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--weights", default=None, help="weight file (default: the shipped one)")
     parser.add_argument("--latents", default=None, help="comma-separated L values to compare")
+    parser.add_argument("--old-rev", help="time act against this revision's planners/priest")
     args = parser.parse_args()
     torch.set_num_threads(1)
+    if args.old_rev:
+        return compare_old(args)
     if args.latents:
         for num_latents in map(int, args.latents.split(",")):
             ms = sampling_cost(num_latents, args.samples, args.steps)

@@ -10,7 +10,8 @@ time, so a sample's result never depends on the rest of the batch.
 The trailing parameters of the obstacle kernels are ``ObstacleField.kernel_args``:
 ``gox, goy`` (flat grid of nearest static points), ``extent, inv_res, size`` (grid geometry,
 ``size`` 0 without static points), ``static_axis``, ``dyn_x, dyn_y`` (M, T) pedestrian tracks,
-``box`` (4, M, W) their [x min, x max, y min, y max] per window, ``dynamic_axis`` and ``window``.
+``box`` (W, 4, M) their [x min, x max, y min, y max] per window, ``dynamic_axis`` and ``window``.
+Pedestrian candidates ``hit`` are (N, W, M): a sample's candidates of one window are contiguous.
 """
 
 from __future__ import annotations
@@ -59,12 +60,12 @@ def _cell(x, y, extent, inv_res, size):
     return int(fy) * size + int(fx)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _search_pairs(sx, sy, hit, n, reach, box, window):
-    """hit[n] (M, W) for one sample (sx, sy of length T): can pedestrian m come closer than
+    """hit[n] (W, M) for one sample (sx, sy of length T): can pedestrian m come closer than
     ``reach`` in both coordinates during window w? Strict comparisons of the window boxes."""
     T = sx.shape[0]
-    M, W = hit.shape[1], hit.shape[2]
+    W, M = hit.shape[1], hit.shape[2]
     for w in range(W):
         t0 = w * window
         t1 = min(t0 + window, T)
@@ -75,16 +76,16 @@ def _search_pairs(sx, sy, hit, n, reach, box, window):
             x1 = max(x1, sx[t])
             y0 = min(y0, sy[t])
             y1 = max(y1, sy[t])
-        for m in range(M):  # & rather than `and`: no branches to mispredict
-            hit[n, m, w] = (
-                (x0 < box[1, m, w] + reach)
-                & (x1 > box[0, m, w] - reach)
-                & (y0 < box[3, m, w] + reach)
-                & (y1 > box[2, m, w] - reach)
+        for m in range(M):  # & rather than `and`: no branches, and the loop vectorises
+            hit[n, w, m] = (
+                (x0 < box[w, 1, m] + reach)
+                & (x1 > box[w, 0, m] - reach)
+                & (y0 < box[w, 3, m] + reach)
+                & (y1 > box[w, 2, m] - reach)
             )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def sample_corrections(
     sx, sy, cx, cy, near, hit, n, search, reach,
     gox, goy, extent, inv_res, size, static_axis, dyn_x, dyn_y, box, dynamic_axis, window,
@@ -92,7 +93,7 @@ def sample_corrections(
     """Polar-form obstacle move (cx, cy) for one sample's positions (sx, sy), each (T,); ``near``
     is scratch space for M indices.
 
-    ``hit[n]`` (M, W) are the sample's candidate pedestrian windows; with ``search`` they are
+    ``hit[n]`` (W, M) are the sample's candidate pedestrian windows; with ``search`` they are
     first found again with ``reach``. The static push comes first, and the pedestrian moves of
     a point are summed in pedestrian order and then added, as the numpy version (np.bincount)
     did, so the result is the same to the bit."""
@@ -114,10 +115,10 @@ def sample_corrections(
     if search:
         _search_pairs(sx, sy, hit, n, reach, box, window)
     dynamic2 = dynamic_axis * dynamic_axis * _OUTSIDE
-    for w in range(hit.shape[2]):
+    for w in range(hit.shape[1]):
         count = 0
         for m in range(M):
-            if hit[n, m, w]:
+            if hit[n, w, m]:
                 near[count] = m
                 count += 1
         if count == 0:
@@ -162,7 +163,7 @@ def corrections(
 
 @numba.njit(cache=True)
 def search_pairs(px, py, hit, reach, box, window):
-    """Candidate pedestrian windows hit (N, M, W) of every row of px, py (N, T)."""
+    """Candidate pedestrian windows hit (N, W, M) of every row of px, py (N, T)."""
     T = px.shape[1]
     sx = np.empty(T)
     sy = np.empty(T)
@@ -178,10 +179,10 @@ def clearance(
     gox, goy, extent, inv_res, size, static_axis, dyn_x, dyn_y, box, dynamic_axis, window,
 ):  # fmt: skip
     """Signed distance to the nearest ellipse boundary, clipped to ``cap`` (for
-    ``ObstacleField.clearance``); ``hit`` (N, M, W) is scratch space for the candidates."""
+    ``ObstacleField.clearance``); ``hit`` (N, W, M) is scratch space for the candidates."""
     N, T = px.shape
     M = dyn_x.shape[0]
-    W = box.shape[2]
+    W = box.shape[0]
     sx = np.empty(T)
     sy = np.empty(T)
     static2 = (static_axis + cap) ** 2 * _OUTSIDE  # beyond: the distance is surely >= cap
@@ -203,7 +204,7 @@ def clearance(
         _search_pairs(sx, sy, hit, n, dynamic_axis + cap, box, window)
         for w in range(W):
             for m in range(M):
-                if not hit[n, m, w]:
+                if not hit[n, w, m]:
                     continue
                 for t in range(w * window, min((w + 1) * window, T)):
                     dx = sx[t] - dyn_x[m, t]
@@ -227,75 +228,209 @@ def _clip(vx, vy, limit, inside2):
     return limit / max(math.sqrt(v2), limit)
 
 
-@numba.njit(cache=True)
-def polar_step(
-    traj, u, E, W, res, shift, update, hit, search, reach, v_max, a_max,
-    gox, goy, extent, inv_res, size, static_axis, dyn_x, dyn_y, box, dynamic_axis, window,
+@numba.njit(cache=True, inline="always")
+def _polar_targets(
+    traj, u, Wt, r0, E, q, sx, sy, cx, cy, near, hit, n, shift, update, search, reach, v_max,
+    a_max, gox, goy, extent, inv_res, size, static_axis, dyn_x, dyn_y, box, dynamic_axis, window,
 ):  # fmt: skip
-    """Steps (2) and (3) of one projection iteration for a batch, one sample at a time.
+    """Steps (2) and (3) of one projection iteration for sample ``n``; returns its residual norm.
 
-    ``traj`` and ``u`` are (2N, 3T) with rows [x pos, vel, acc], [y pos, vel, acc] per sample.
-    (2) E = the closed-form (α, d) targets of traj + u (of traj alone without ``shift``): the
-    obstacle push of the positions and the velocity/acceleration rows scaled down to their
-    bounds. Residual norms |traj - E| per sample go to ``res`` (N,); with ``update``,
-    (3) u += traj - E; then W = E - u, the right-hand side of the next QP solve. The squared
-    residuals are summed over four interleaved partial sums: a fixed order, deterministic.
-    ``W`` is (3T, 2N), transposed: the QP solve's product is fastest with long rows there
-    (without ``update`` it gets E - u too: the first solve's right-hand side, u being 0)."""
-    N = traj.shape[0] // 2
+    The sample's rows of ``traj`` and ``u`` (each (rows, 3T), [pos, vel, acc]) are r0 (x) and
+    r0 + 1 (y). (2) E = the closed-form (α, d) targets of traj + u (of traj alone without
+    ``shift``): the obstacle push of the positions, the velocity/acceleration rows scaled down to
+    their bounds. The residual norm is |traj - E|; with ``update``, (3) u += traj - E; then
+    W = E - u, the right-hand side of the next QP solve, goes to columns r0, r0 + 1 of ``Wt``
+    (3T, rows), transposed for the solve's product. ``E``, ``q`` (2, 3T), ``sx, sy, cx, cy`` (T,)
+    and ``near`` (M,) are scratch space.
+
+    The squared residuals of each row are summed over four interleaved partial sums, element j
+    into sum j % 4 and the last L % 4 elements into sum 0, and the row totals combined as
+    ((p0 + p1) + (p2 + p3))_x + (...)_y: a fixed order. The loops are split so that the
+    elementwise ones vectorise; each element goes through the same operations as before."""
     L = traj.shape[1]
     T = L // 3
+    rx = r0
+    ry = r0 + 1
+    for t in range(T):
+        sx[t] = traj[rx, t] + u[rx, t] if shift else traj[rx, t]
+        sy[t] = traj[ry, t] + u[ry, t] if shift else traj[ry, t]
+    sample_corrections(
+        sx, sy, cx, cy, near, hit, n, search, reach,
+        gox, goy, extent, inv_res, size, static_axis, dyn_x, dyn_y, box, dynamic_axis, window,
+    )  # fmt: skip
+    for t in range(T):
+        E[0, t] = sx[t] + cx[t]
+        E[1, t] = sy[t] + cy[t]
+    for j0, limit in ((T, v_max), (2 * T, a_max)):  # velocity rows, then acceleration rows
+        inside2 = limit * limit * _INSIDE
+        slow = False
+        for j in range(j0, j0 + T):  # branch-free, vectorises: inside the bound E = v exactly
+            vx = traj[rx, j] + u[rx, j] if shift else traj[rx, j]
+            vy = traj[ry, j] + u[ry, j] if shift else traj[ry, j]
+            E[0, j] = vx
+            E[1, j] = vy
+            slow |= not vx * vx + vy * vy < inside2
+        if slow:  # some vector at or beyond its bound (or NaN): scaled as _clip scales it
+            for j in range(j0, j0 + T):
+                scale = _clip(E[0, j], E[1, j], limit, inside2)
+                E[0, j] = E[0, j] * scale
+                E[1, j] = E[1, j] * scale
+    for e in range(2):  # q = traj - E, and with ``update`` u += q, both vectorise
+        row = r0 + e
+        for j in range(L):
+            q[e, j] = traj[row, j] - E[e, j]
+        if update:
+            for j in range(L):
+                u[row, j] += q[e, j]
+    x0 = x1 = x2 = x3 = 0.0  # partial sums of the x row
+    y0 = y1 = y2 = y3 = 0.0
+    L4 = L - L % 4
+    for j in range(0, L4, 4):
+        x0 += q[0, j] * q[0, j]
+        x1 += q[0, j + 1] * q[0, j + 1]
+        x2 += q[0, j + 2] * q[0, j + 2]
+        x3 += q[0, j + 3] * q[0, j + 3]
+        y0 += q[1, j] * q[1, j]
+        y1 += q[1, j + 1] * q[1, j + 1]
+        y2 += q[1, j + 2] * q[1, j + 2]
+        y3 += q[1, j + 3] * q[1, j + 3]
+    for j in range(L4, L):
+        x0 += q[0, j] * q[0, j]
+        y0 += q[1, j] * q[1, j]
+    for j in range(L):
+        Wt[j, rx] = E[0, j] - u[rx, j]
+        Wt[j, ry] = E[1, j] - u[ry, j]
+    return math.sqrt(((x0 + x1) + (x2 + x3)) + ((y0 + y1) + (y2 + y3)))
+
+
+@numba.njit(cache=True)
+def _solve_block(G, Wt, c_t, cols):
+    """c_t[:, :cols] += G @ Wt[:, :cols], each element's sum continued in index order k, four
+    rows of Wt at a time: ``linalg.matmul_add_into``'s loop (the same roundings)."""
+    m, p = G.shape
+    k4 = p - p % 4
+    for i in range(m):
+        for k in range(0, k4, 4):
+            a0, a1, a2, a3 = G[i, k], G[i, k + 1], G[i, k + 2], G[i, k + 3]
+            for j in range(cols):
+                c_t[i, j] = (
+                    ((c_t[i, j] + a0 * Wt[k, j]) + a1 * Wt[k + 1, j]) + a2 * Wt[k + 2, j]
+                ) + a3 * Wt[k + 3, j]
+        for k in range(k4, p):
+            a0 = G[i, k]
+            for j in range(cols):
+                c_t[i, j] = c_t[i, j] + a0 * Wt[k, j]
+
+
+@numba.njit(cache=True)
+def _trajectory(c_t, DT, traj, rows):
+    """traj[r] = c_t[:, r] @ DT for r < rows, each element summed over the coefficients in index
+    order from 0, as ``linalg.matmul_into``: four coefficients per pass over the row (the same
+    roundings as four single steps, a quarter of the stores), and the row loop vectorises."""
+    L = traj.shape[1]
+    n = c_t.shape[0]
+    n4 = n - n % 4
+    for r in range(rows):
+        for j in range(L):
+            traj[r, j] = 0.0
+        for i in range(0, n4, 4):
+            a0, a1, a2, a3 = c_t[i, r], c_t[i + 1, r], c_t[i + 2, r], c_t[i + 3, r]
+            for j in range(L):
+                traj[r, j] = (
+                    ((traj[r, j] + a0 * DT[i, j]) + a1 * DT[i + 1, j]) + a2 * DT[i + 2, j]
+                ) + a3 * DT[i + 3, j]
+        for i in range(n4, n):
+            a0 = c_t[i, r]
+            for j in range(L):
+                traj[r, j] = traj[r, j] + a0 * DT[i, j]
+
+
+@numba.njit(cache=True)
+def project_batch(
+    cbar, bvals, sample_map, bc_map, DT, G, iterations, refresh, exact, slack, v_max, a_max,
+    block, c_out, traj_out, hit, history, violation,
+    gox, goy, extent, inv_res, size, static_axis, dyn_x, dyn_y, box, dynamic_axis, window,
+):  # fmt: skip
+    """The whole projection (``Projector.project``), ``block`` samples at a time.
+
+    ``cbar`` (2N, n) are the samples' coefficients, rows x and y per sample, ``bvals`` (2N, 4)
+    their boundary values. Per block: c_const = cbar @ sample_map + bvals @ bc_map and
+    traj = cbar @ DT; the first targets of traj give W; then per iteration (1) the QP solve
+    c = c_const + W @ G^T and traj = c @ DT, (2)-(3) ``_polar_targets`` of traj + u, with the
+    pedestrian pairs searched with ``slack`` every ``refresh`` iterations and reused in between;
+    last the true residual of the final c with a fresh, ``exact`` search. Results: c_out (2N, n),
+    traj_out (2N, 3T), history (iterations, N), violation (N,).
+
+    Samples never interact, so a block run through all iterations gives the same bits as the
+    whole batch one iteration at a time, and a block's arrays stay in the cache. Every product
+    is summed in the order ``linalg`` sums it (``_solve_block``, ``_trajectory``)."""
+    N = cbar.shape[0] // 2
+    n = cbar.shape[1]
+    L = DT.shape[1]
+    T = L // 3
+    R = 2 * block
+    c_const_t = np.empty((n, R))
+    c_t = np.empty((n, R))
+    traj = np.empty((R, L))
+    u = np.empty((R, L))
+    Wt = np.empty((L, R))
+    E = np.empty((2, L))
+    Q = np.empty((2, L))
     sx = np.empty(T)
     sy = np.empty(T)
     cx = np.empty(T)
     cy = np.empty(T)
     near = np.empty(dyn_x.shape[0], dtype=np.intp)
-    v2 = v_max * v_max * _INSIDE
-    a2 = a_max * a_max * _INSIDE
-    for n in range(N):
-        rx = 2 * n
-        ry = rx + 1
-        for t in range(T):
-            sx[t] = traj[rx, t] + u[rx, t] if shift else traj[rx, t]
-            sy[t] = traj[ry, t] + u[ry, t] if shift else traj[ry, t]
-        sample_corrections(
-            sx, sy, cx, cy, near, hit, n, search, reach,
-            gox, goy, extent, inv_res, size, static_axis, dyn_x, dyn_y, box, dynamic_axis,
-            window,
-        )  # fmt: skip
-        for t in range(T):
-            E[rx, t] = sx[t] + cx[t]
-            E[ry, t] = sy[t] + cy[t]
-        for j in range(T, L):
-            vx = traj[rx, j] + u[rx, j] if shift else traj[rx, j]
-            vy = traj[ry, j] + u[ry, j] if shift else traj[ry, j]
-            scale = _clip(vx, vy, v_max, v2) if j < 2 * T else _clip(vx, vy, a_max, a2)
-            E[rx, j] = vx * scale
-            E[ry, j] = vy * scale
-        total = 0.0
-        for row in (rx, ry):
-            p0 = p1 = p2 = p3 = 0.0
-            j = 0
-            while j + 4 <= L:
-                r0 = traj[row, j] - E[row, j]
-                r1 = traj[row, j + 1] - E[row, j + 1]
-                r2 = traj[row, j + 2] - E[row, j + 2]
-                r3 = traj[row, j + 3] - E[row, j + 3]
-                p0 += r0 * r0
-                p1 += r1 * r1
-                p2 += r2 * r2
-                p3 += r3 * r3
-                j += 4
-            for i in range(j, L):
-                r0 = traj[row, i] - E[row, i]
-                p0 += r0 * r0
-            total += (p0 + p1) + (p2 + p3)
-            if update:  # its own loop: contiguous, it vectorises
-                for j in range(L):
-                    u[row, j] += traj[row, j] - E[row, j]
+    for first in range(0, N, block):
+        count = min(block, N - first)
+        rows = 2 * count
+        for r in range(rows):
+            g = 2 * first + r
+            for i in range(n):  # cbar @ sample_map from 0, then + bvals @ bc_map
+                s = 0.0
+                for k in range(n):
+                    s = s + cbar[g, k] * sample_map[k, i]
+                for k in range(bvals.shape[1]):
+                    s = s + bvals[g, k] * bc_map[k, i]
+                c_const_t[i, r] = s
+                c_t[i, r] = cbar[g, i]
             for j in range(L):
-                W[j, row] = E[row, j] - u[row, j]
-        res[n] = math.sqrt(total)
+                u[r, j] = 0.0
+        _trajectory(c_t, DT, traj, rows)
+        for p in range(count):
+            _polar_targets(
+                traj, u, Wt, 2 * p, E, Q, sx, sy, cx, cy, near, hit, first + p, False, False, True,
+                exact, v_max, a_max,
+                gox, goy, extent, inv_res, size, static_axis, dyn_x, dyn_y, box, dynamic_axis,
+                window,
+            )  # fmt: skip
+        for k in range(iterations):
+            for i in range(n):
+                for r in range(rows):
+                    c_t[i, r] = c_const_t[i, r]
+            _solve_block(G, Wt, c_t, rows)
+            _trajectory(c_t, DT, traj, rows)
+            search = k % refresh == 0
+            for p in range(count):
+                history[k, first + p] = _polar_targets(
+                    traj, u, Wt, 2 * p, E, Q, sx, sy, cx, cy, near, hit, first + p, True, True,
+                    search, slack, v_max, a_max,
+                    gox, goy, extent, inv_res, size, static_axis, dyn_x, dyn_y, box,
+                    dynamic_axis, window,
+                )  # fmt: skip
+        for p in range(count):
+            violation[first + p] = _polar_targets(
+                traj, u, Wt, 2 * p, E, Q, sx, sy, cx, cy, near, hit, first + p, False, False, True,
+                exact, v_max, a_max,
+                gox, goy, extent, inv_res, size, static_axis, dyn_x, dyn_y, box, dynamic_axis,
+                window,
+            )  # fmt: skip
+        for r in range(rows):
+            g = 2 * first + r
+            for i in range(n):
+                c_out[g, i] = c_t[i, r]
+            for j in range(L):
+                traj_out[g, j] = traj[r, j]
 
 
 @numba.njit(cache=True)

@@ -127,12 +127,12 @@ class ObstacleField:
         M, T = self.dyn_x.shape
         self.num_windows = -(-T // self.WINDOW)
         starts = np.arange(0, T, self.WINDOW)
-        box = np.empty((4, M, self.num_windows))
+        box = np.empty((self.num_windows, 4, M))  # (W, 4, M): the kernels' inner loop is over M
         if M:
-            box[0] = np.minimum.reduceat(self.dyn_x, starts, axis=1)
-            box[1] = np.maximum.reduceat(self.dyn_x, starts, axis=1)
-            box[2] = np.minimum.reduceat(self.dyn_y, starts, axis=1)
-            box[3] = np.maximum.reduceat(self.dyn_y, starts, axis=1)
+            box[:, 0] = np.minimum.reduceat(self.dyn_x, starts, axis=1).T
+            box[:, 1] = np.maximum.reduceat(self.dyn_x, starts, axis=1).T
+            box[:, 2] = np.minimum.reduceat(self.dyn_y, starts, axis=1).T
+            box[:, 3] = np.maximum.reduceat(self.dyn_y, starts, axis=1).T
         g = self.grid
         empty = np.zeros(0)
         # Everything the kernels need, in the order of their trailing parameters (built once:
@@ -218,8 +218,8 @@ class ObstacleField:
         return px, py
 
     def new_pairs(self, num_samples: int) -> np.ndarray:
-        """A candidate array (N, M, W), all False, for the kernels to fill (``search``)."""
-        return np.zeros((num_samples, self.num_dynamic, self.num_windows), dtype=np.bool_)
+        """A candidate array in the kernels' layout (N, W, M), all False, for them to fill."""
+        return np.zeros((num_samples, self.num_windows, self.num_dynamic), dtype=np.bool_)
 
     def dynamic_pairs(self, px: np.ndarray, py: np.ndarray, reach: float) -> np.ndarray:
         """Candidates (N, M, W): can sample n be closer than ``reach`` to pedestrian m in both
@@ -228,7 +228,7 @@ class ObstacleField:
         hit = self.new_pairs(px.shape[0])
         args = self.kernel_args
         kernels.search_pairs(px, py, hit, float(reach), args[8], args[10])
-        return hit
+        return np.ascontiguousarray(hit.transpose(0, 2, 1))
 
     def corrections(
         self, px: np.ndarray, py: np.ndarray, pairs: np.ndarray | None = None
@@ -242,10 +242,13 @@ class ObstacleField:
         cx = np.empty_like(px)
         cy = np.empty_like(py)
         search = pairs is None
-        hit = self.new_pairs(px.shape[0]) if search else np.ascontiguousarray(pairs, np.bool_)
-        if hit.shape != (px.shape[0], self.num_dynamic, self.num_windows):
+        if search:
+            hit = self.new_pairs(px.shape[0])
+        else:
             expected = (px.shape[0], self.num_dynamic, self.num_windows)
-            raise ValueError(f"pairs has shape {hit.shape}, expected {expected}")
+            if np.shape(pairs) != expected:
+                raise ValueError(f"pairs has shape {np.shape(pairs)}, expected {expected}")
+            hit = np.ascontiguousarray(np.transpose(pairs, (0, 2, 1)), np.bool_)
         reach = float(self.dynamic_axis)
         kernels.corrections(px, py, cx, cy, hit, search, reach, *self.kernel_args)
         return cx, cy

@@ -7,7 +7,7 @@ position/velocity/acceleration and the sample's own end point) and
     acc = d_a (cos α_a, sin α_a),          d_a <= a_max.
 Alternating minimisation: (1) with (α, d) fixed the problem is an equality-constrained QP whose
 KKT matrix is the same for every sample and every iteration, so its inverse is computed once and
-the solve is a matmul over the batch (``linalg``'s fixed-order loops, not BLAS: issue 19); (2)
+the solve is a matmul over a block of samples (fixed-order loops, not BLAS: issue 19); (2)
 with c fixed, α and d have closed forms (angle of the offset, clipped length); (3) the
 multipliers accumulate the residuals. The multipliers live in
 trajectory space (one per constrained row of D c, the scaled-ADMM form), and step (2) projects
@@ -25,8 +25,13 @@ import numpy as np
 from . import linalg
 from .bernstein import BernsteinBasis
 from .config import PriestConfig
-from .kernels import polar_step
+from .kernels import project_batch
 from .obstacles import ObstacleField
+
+# Samples per block of kernels.project_batch: a block's arrays (about 100 kB) stay in the cache
+# through all iterations. Blocks of 8 to 32 measured alike (docs/priest.md); any size gives
+# the same bits, as samples never interact.
+BLOCK = 16
 
 
 @dataclass
@@ -106,33 +111,21 @@ class Projector:
         slack = exact + cfg.pair_slack
         cbar = np.ascontiguousarray(coeffs.reshape(2 * N, n))
         b = self.boundary_values(coeffs, np.asarray(initial_state, dtype=np.float64))
-        c_const = linalg.matmul(cbar, self._sample_map)
-        linalg.matmul_add_into(b.reshape(2 * N, 4), self._bc_map, c_const)
-        traj = linalg.matmul(cbar, self._DT)
-        u = np.zeros_like(traj)
-        E = np.empty_like(traj)
-        W = np.empty((traj.shape[1], 2 * N))  # (E - u).T, the right-hand side of the QP
-        c_const_t = np.ascontiguousarray(c_const.T)
-        c_t = np.empty((n, 2 * N))
-        c = cbar.copy()
+        c = np.empty_like(cbar)
+        traj = np.empty((2 * N, self._DT.shape[1]))
         hit = obstacles.new_pairs(N)
         res = np.empty(N)
         history = np.empty((iterations, N))
-        lim = (cfg.v_max, cfg.a_max)
-        polar_step(traj, u, E, W, res, False, False, hit, True, exact, *lim, *args)  # W = E
-        for k in range(iterations):
-            # (1) QP solve with the shared KKT inverse, c = c_const + W @ G^T, computed
-            # transposed (G @ W^T: long rows, 3x faster in linalg's loops; the same sums)
-            c_t[:] = c_const_t
-            linalg.matmul_add_into(self._G, W, c_t)
-            c[:] = c_t.T
-            linalg.matmul_into(c, self._DT, traj)
-            # (2) closed-form α, d of traj + u, (3) u += traj - E and W = E - u. Pedestrian
-            # pairs are searched with some slack and reused for a few iterations.
-            search = k % cfg.pair_refresh == 0
-            polar_step(traj, u, E, W, history[k], True, True, hit, search, slack, *lim, *args)
-        # The true constraint residual of the final c, with a fresh pair search.
-        polar_step(traj, u, E, W, res, False, False, hit, True, exact, *lim, *args)
+        # One compiled loop nest, samples outside and iterations inside (kernels.project_batch):
+        # (1) the QP solve with the shared KKT inverse, c = c_const + (E - u) @ G^T, and
+        # traj = c @ D^T; (2) the closed-form α, d of traj + u; (3) u += traj - E. Pedestrian
+        # pairs are searched with some slack and reused for a few iterations; the final
+        # residual uses a fresh, exact search.
+        project_batch(
+            cbar, b.reshape(2 * N, 4), self._sample_map, self._bc_map, self._DT, self._G,
+            iterations, cfg.pair_refresh, exact, slack, cfg.v_max, cfg.a_max, BLOCK,
+            c, traj, hit, history, res, *args,
+        )  # fmt: skip
         T = self.basis.num_steps
         t = traj.reshape(N, 2, 3, T)
         return ProjectionResult(
