@@ -246,8 +246,8 @@ class SocialMeter:
         if self.vel is not None:
             acc = ((vel[0] - self.vel[0]) / dt, (vel[1] - self.vel[1]) / dt)
             a = math.sqrt(acc[0] * acc[0] + acc[1] * acc[1])
-            self.acc_sum, self.acc_max, self.acc_n = self.acc_sum + a, max(self.acc_max, a),\
-                self.acc_n + 1  # fmt: skip
+            self.acc_sum, self.acc_max = self.acc_sum + a, max(self.acc_max, a)
+            self.acc_n += 1
             if self.acc is not None:
                 jx, jy = (acc[0] - self.acc[0]) / dt, (acc[1] - self.acc[1]) / dt
                 j = math.sqrt(jx * jx + jy * jy)
