@@ -19,6 +19,9 @@ $(STAMP): pyproject.toml setup.py constraints.txt
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -c constraints.txt torch==2.13.0
 	$(BIN)/pip install --quiet -c constraints.txt -e ".[test,ray]"
+	# An earlier non-editable install leaves numba's cache files in site-packages/crowdnav_bench,
+	# an empty package there that would hide the editable one.
+	rm -rf $(VENV)/lib/python*/site-packages/crowdnav_bench
 	touch $(STAMP)
 
 install: $(STAMP)
