@@ -99,7 +99,7 @@ def run_sweep(
                 if known is None:
                     store.append(event)
                     bar.update(1)
-                elif _deterministic(known) != _deterministic(event):
+                elif not _reproduces(known, event):
                     broken.add(run_id)
                     outcome.errors.append(
                         f"run {run_id} trial {event['trial']} differs from the stored record "
@@ -120,9 +120,15 @@ def run_sweep(
     return outcome
 
 
-def _deterministic(record: Mapping[str, Any]) -> str:
-    kept = {k: v for k, v in record.items() if k not in WALL_CLOCK_FIELDS}
-    return json.dumps(kept, sort_keys=True)
+def _reproduces(stored: Mapping[str, Any], fresh: Mapping[str, Any]) -> bool:
+    """Whether a rerun trial gives every figure of the stored record (wall-clock ones aside).
+    Figures the code added since the record was written may be new; none may be missing."""
+    kept = [k for k in stored if k not in WALL_CLOCK_FIELDS]
+    if any(k not in fresh for k in kept):
+        return False
+    return json.dumps({k: stored[k] for k in kept}, sort_keys=True) == json.dumps(
+        {k: fresh[k] for k in kept}, sort_keys=True
+    )
 
 
 class _NoBar:

@@ -105,3 +105,29 @@ def test_a_resumed_sweep_keeps_its_start_versions_and_csv_columns(crowd_world, t
     assert result.summary["versions"] == {"git_commit": "first"}
     assert json.loads((out / "summary.json").read_text())["versions"] == {"git_commit": "first"}
     assert (out / "summary.csv").read_text().splitlines()[0] == fresh_header
+
+
+def _unfinished(out: Path, edit) -> None:
+    """Drop the run records (so the runs resume from their trials) and edit each trial record."""
+    lines = [json.loads(x) for x in (out / "trials.jsonl").read_text().splitlines()]
+    kept = [edit(r) for r in lines if r["type"] == "trial"]
+    (out / "trials.jsonl").write_text("".join(json.dumps(r) + "\n" for r in kept))
+
+
+def test_resume_accepts_older_trial_records_and_refuses_changed_figures(
+    crowd_world, reference, tmp_path
+):
+    specs = sweep(crowd_world)
+    older = tmp_path / "older"
+    run(specs, older)
+    # a record written before a figure existed: the rerun's extra figure is no difference
+    _unfinished(older, lambda r: {k: v for k, v in r.items() if k != "stalled_time"})
+    meta = json.loads((older / "sweep.json").read_text())
+    result = run_sweep(specs, ResultsStore(older), meta, resume=True, progress=False)
+    assert result.errors == [] and deterministic_view(result.summary) == reference
+    changed = tmp_path / "changed"
+    run(specs, changed)
+    _unfinished(changed, lambda r: {**r, "path_length": r["path_length"] + 1.0})
+    meta = json.loads((changed / "sweep.json").read_text())
+    result = run_sweep(specs, ResultsStore(changed), meta, resume=True, progress=False)
+    assert result.errors and "differs from the stored record" in result.errors[0]
