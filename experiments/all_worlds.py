@@ -19,8 +19,10 @@ from common import (
     Grid,
     Variant,
     compare,
+    failure_figures,
     parse_args,
     run_variant,
+    success_figures,
     write_pairs,
     write_table,
 )
@@ -64,13 +66,7 @@ def planner_tables(name: str, title: str, grid: Grid, results: dict) -> str:
                 versus = compare(mine, results[REFERENCE], cell, f"vs {REFERENCE}")
                 rows.append({
                     "world": world, "peds": peds, "planner": variant.label,
-                    "own success": Figure.of(m["success_rate"]),
-                    "paper success": Figure.of(m["paper_success_rate"]),
-                    **versus,
-                    "ped-caused / trial": Figure.of(m["pedestrian_contacts_per_trial"]),
-                    "ped. coll.": Figure.of(m["pedestrian_collisions"], digits=1),
-                    "static coll.": Figure.of(m["static_collisions"], digits=1),
-                    "timeouts": Figure.of(m["timeouts"], digits=1),
+                    **success_figures(m), **versus, **failure_figures(m),
                     "speed m/s": Figure.of(m["avg_speed"]),
                     "min gap m": Figure.of(m["min_pedestrian_distance"]),
                     "time < 1.2 m %": Figure.of(m["personal_space_fraction"], 100.0, digits=1),

@@ -244,6 +244,22 @@ def compare(a: Results | None, b: Results, cell: tuple[str, int, str], name: str
     return row
 
 
+def success_figures(m: Mapping[str, Any]) -> dict[str, Figure]:
+    """A cell's two success rates (`Results.metrics`), as table columns."""
+    return {"own success": Figure.of(m["success_rate"]),
+            "paper success": Figure.of(m["paper_success_rate"])}  # fmt: skip
+
+
+def failure_figures(m: Mapping[str, Any]) -> dict[str, Figure]:
+    """A cell's pedestrian-caused contacts and failures per run, as table columns."""
+    return {
+        "ped-caused / trial": Figure.of(m["pedestrian_contacts_per_trial"]),
+        "ped. coll.": Figure.of(m["pedestrian_collisions"], digits=1),
+        "static coll.": Figure.of(m["static_collisions"], digits=1),
+        "timeouts": Figure.of(m["timeouts"], digits=1),
+    }
+
+
 SUCCESS_NOTES = (
     "Two success rates: *own*, the robot's own (goal reached with no collision it caused and "
     "no static collision, in time; a pedestrian walking into it does not fail the trial), and "

@@ -23,8 +23,10 @@ from common import (
     Figure,
     Grid,
     Variant,
+    failure_figures,
     parse_args,
     run_variant,
+    success_figures,
     write_pairs,
     write_table,
 )
@@ -97,12 +99,7 @@ def tables(everything: dict) -> str:
                 m = got.metrics(*cell)
                 rows.append({
                     "level": level, "world": world, "peds": peds, "planner": label,
-                    "own success": Figure.of(m["success_rate"]),
-                    "paper success": Figure.of(m["paper_success_rate"]),
-                    "ped-caused / trial": Figure.of(m["pedestrian_contacts_per_trial"]),
-                    "ped. coll.": Figure.of(m["pedestrian_collisions"], digits=1),
-                    "static coll.": Figure.of(m["static_collisions"], digits=1),
-                    "timeouts": Figure.of(m["timeouts"], digits=1),
+                    **success_figures(m), **failure_figures(m),
                 })  # fmt: skip
                 own_line[label] = Figure.of(m["success_rate"])
             groups.append(({"level": level}, results, cell))
