@@ -277,7 +277,10 @@ VERDICT_NOTES = (
 )
 
 
-def write_table(name: str, title: str, rows: Sequence[Mapping[str, Any]], notes: str = "") -> str:
+def write_table(
+    name: str, title: str, rows: Sequence[Mapping[str, Any]], notes: str = "",
+    folder: Path | None = None,
+) -> str:  # fmt: skip
     """``results/<name>.md`` (title, table, notes) and ``results/<name>.csv``; returns the md.
 
     In the CSV a `Figure` column becomes three numeric columns: the value, ``<column> lo`` and
@@ -290,14 +293,15 @@ def write_table(name: str, title: str, rows: Sequence[Mapping[str, Any]], notes:
     if notes:
         lines += ["", notes.strip()]
     markdown = "\n".join(lines) + "\n"
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / f"{name}.md").write_text(markdown)
+    folder = RESULTS if folder is None else folder
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / f"{name}.md").write_text(markdown)
     flat = [_flatten(r) for r in rows]
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=list(flat[0]), lineterminator="\n")
     writer.writeheader()
     writer.writerows(flat)
-    (RESULTS / f"{name}.csv").write_text(buffer.getvalue())
+    (folder / f"{name}.csv").write_text(buffer.getvalue())
     return markdown
 
 
@@ -359,7 +363,9 @@ def separated_line(rows: Sequence[Mapping[str, Any]]) -> str:
             f"ones, {timed} separated on time to goal")  # fmt: skip
 
 
-def write_pairs(name: str, title: str, groups, env_note: str) -> list[str]:
+def write_pairs(
+    name: str, title: str, groups, env_note: str, folder: Path | None = None
+) -> list[str]:
     """``<name>_pairs.{md,csv}``: every pair of variants in each group, and per group (and in
     all) how many pairs the table separates. ``groups``: (leading columns, {label: Results},
     cell) triples, e.g. ``({}, results, ("lobby", 55, "global"))`` per cell of a table.
@@ -380,5 +386,5 @@ def write_pairs(name: str, title: str, groups, env_note: str) -> list[str]:
         "seed-clustered bootstrap and a t-interval over the pairs; faster / slower (marked *) "
         "when the whole interval is below / above 0.", "", *lines,
     ])  # fmt: skip
-    write_table(f"{name}_pairs", f"{title}: every pair of planners", rows, notes)
+    write_table(f"{name}_pairs", f"{title}: every pair of planners", rows, notes, folder)
     return counts

@@ -11,11 +11,14 @@ repository root:
 
     python experiments/difficulty.py [--workers 2] [--levels pedsim,attentive] [--planners ...]
 
-``--levels`` / ``--planners`` run a part (e.g. two processes side by side); the tables are
-written once every run is stored: experiments/results/difficulty{,_summary,_pairs}.{md,csv}.
+``--levels`` / ``--planners`` run a part (e.g. two processes side by side). With every level
+the tables are written to experiments/results/difficulty{,_summary,_pairs}.{md,csv}; with
+``--levels`` alone the summary of those levels is printed and nothing written.
 """
 
 import sys
+import tempfile
+from pathlib import Path
 
 from common import (
     GLOBAL,
@@ -67,8 +70,11 @@ def main(argv=None) -> str:
         for key, grid in GRIDS.items()
         for label in planners
     }
-    if (levels, planners) != (LEVELS, tuple(PLANNERS)):
-        return "part run; rerun without --levels / --planners to write the tables"
+    if planners != tuple(PLANNERS):
+        return "part run; rerun without --planners to see the tables"
+    if levels != LEVELS:  # tables of these levels alone, printed, not written
+        with tempfile.TemporaryDirectory() as folder:
+            return tables(results, levels, Path(folder))
     return tables(results)
 
 
@@ -86,10 +92,11 @@ def _option(argv: list[str], flag: str, choices: tuple[str, ...]) -> tuple[tuple
     return tuple(x for x in choices if x in wanted), argv[:i] + argv[i + 2 :]
 
 
-def tables(everything: dict) -> str:
-    """The three tables from every (level, cell, planner)'s `Results`."""
+def tables(everything: dict, levels: tuple[str, ...] = LEVELS, folder: Path | None = None) -> str:
+    """The three tables from every (level, cell, planner)'s `Results`, written to ``folder``
+    (default experiments/results/); returns the summary, the full table and the pair counts."""
     rows, summary, groups = [], [], []
-    for level in LEVELS:
+    for level in levels:
         for key in GRIDS:
             world, peds = CELLS[key]
             cell = (world, peds, "global")
@@ -105,7 +112,7 @@ def tables(everything: dict) -> str:
             groups.append(({"level": level}, results, cell))
             summary.append(own_line)
     note = GRID.env_note()
-    counts = write_pairs(NAME, "Difficulty", groups, note)
+    counts = write_pairs(NAME, "Difficulty", groups, note, folder)
     for line, count in zip(summary, counts, strict=False):
         line["pairs separated"] = count.split(";")[0]
         own = {label: line[label].mean for label in PLANNERS}
@@ -118,11 +125,11 @@ def tables(everything: dict) -> str:
         f"55 and Cumberland at 35 pedestrians, global plan, {seeds} of {GRID.goals} goals. "
         f"{SUCCESS_NOTES}"
     )
-    write_table(f"{NAME}_summary", "Difficulty: own success by crowd reaction", summary,
-                f"{notes} Pairs: of the 21 planner pairs, those a paired comparison on own "
-                f"success separates ({NAME}_pairs.md).")  # fmt: skip
-    table = write_table(NAME, "Difficulty: every level and planner", rows, notes)
-    return table + "\n".join(counts)
+    head = write_table(f"{NAME}_summary", "Difficulty: own success by crowd reaction", summary,
+                       f"{notes} Pairs: of the 21 planner pairs, those a paired comparison on "
+                       f"own success separates ({NAME}_pairs.md).", folder)  # fmt: skip
+    table = write_table(NAME, "Difficulty: every level and planner", rows, notes, folder)
+    return head + "\n" + table + "\n" + "\n".join(counts)
 
 
 if __name__ == "__main__":
