@@ -161,6 +161,7 @@ def record_contacts(path):
                       sim_config={"crowd": {"robot_reaction": "invisible"}})  # fmt: skip
     route = env.world.route
     seen = {"robot": 0, "pedestrian": 0}
+    most = {"robot": 0, "pedestrian": 0}  # the most of each cause in one trial
     with Recorder(path) as rec:
         obs, info = env.reset(seed=0, options={"start": (*route[0], 0.0), "goal": route[1]})
         rec.begin_run(env, {"run_id": "contacts"})
@@ -168,24 +169,27 @@ def record_contacts(path):
             if trial:
                 obs, info = env.reset(options={"goal": route[2], "keep_crowd": True})
             rec.trial_start(env, trial)
+            in_trial = {"robot": 0, "pedestrian": 0}
             done = False
             while not done:
                 obs, _, terminated, truncated, info = env.step((speed, 0.0))
                 rec.log_step(env, obs, info)
                 for c in info["contacts"]:
                     seen[c["cause"]] += 1
+                    in_trial[c["cause"]] += 1
                 done = terminated or truncated
+            most = {k: max(v, in_trial[k]) for k, v in most.items()}
             rec.trial_end(trial, {"outcome": info["outcome"], "time": info["trial_time"]})
-    return seen, info["outcome"]
+    return seen, most, info["outcome"]
 
 
 def test_contacts_are_marked_by_cause(tmp_path):
     path = tmp_path / "contacts.rrd"
-    seen, last_outcome = record_contacts(path)
+    seen, most, last_outcome = record_contacts(path)
     assert seen["pedestrian"] >= 1 and seen["robot"] == 1 and last_outcome == "pedestrian_collision"
-    for cause, count in seen.items():
+    for cause, count in most.items():
         rows = temporal_rows(path, f"{E.CONTACTS}/{cause}", "Points2D:positions")
-        assert max(len(v) for _, _, v in rows) == count  # the trial's markers accumulate
+        assert max(len(v) for _, _, v in rows) == count  # a trial's markers accumulate
         colours = temporal_rows(path, f"{E.CONTACTS}/{cause}", "Points2D:colors")
         assert colours, cause
     texts = [v[0] for _, _, v in temporal_rows(path, E.EVENTS, "TextLog:text")]
