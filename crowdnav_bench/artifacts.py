@@ -29,6 +29,17 @@ def sha256_of(path: str | os.PathLike) -> str:
     return digest.hexdigest()
 
 
+def weight_record(path: str | os.PathLike) -> dict[str, str]:
+    """{file: SHA-256} of a weight file a planner loaded, for run records; the file is named
+    relative to the checkout when it lies inside it, so records compare across machines."""
+    from crowdnav_bench.repository import checkout_root
+
+    path = Path(path).resolve()
+    root = checkout_root()
+    shown = path.relative_to(root) if root is not None and path.is_relative_to(root) else path
+    return {str(shown): sha256_of(path)}
+
+
 def checksum_path(path: str | os.PathLike) -> Path:
     path = Path(path)
     return path.with_name(path.name + ".sha256")

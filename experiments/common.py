@@ -29,7 +29,7 @@ from typing import Any
 
 from crowdnav_bench.envs.versions import STANDARD_VERSION, env_version
 from crowdnav_bench.eval import ResultsError, ResultsStore, RunSpec, expand_sweep, run_sweep
-from crowdnav_bench.eval.results import command_line, versions
+from crowdnav_bench.eval.results import command_line, versions, weights_differ
 from crowdnav_bench.eval.stats import aggregate, paired_comparison, paired_time_to_goal
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -166,12 +166,16 @@ def load_results(experiment: str, variant: Variant, grid: Grid) -> Results:
         trials = store.load(specs).trials
     except (OSError, json.JSONDecodeError, ResultsError) as exc:
         sys.exit(f"{experiment}: {variant.label}: {exc}")
+    results = Results(summary, trials)
+    for cell in grid.cells():
+        if problem := weights_differ(results.runs(*cell)):
+            sys.exit(f"{experiment}: {variant.label}: {'/'.join(map(str, cell))}: {problem}")
     for run in summary["runs"]:
         missing = [k for k in NEEDED if k not in run["metrics"]]
         if missing:  # results from before the protocol counted both kinds of contact
             sys.exit(f"{experiment}: {out / 'summary.json'}: run {run['run_id']} lacks "
                      f"{', '.join(missing)}; rerun with --fresh")  # fmt: skip
-    return Results(summary, trials)
+    return results
 
 
 def mode_name(global_plan: bool, changed_map: bool) -> str:

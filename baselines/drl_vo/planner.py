@@ -13,10 +13,12 @@ from typing import Any
 import numpy as np
 import torch
 
+from crowdnav_bench.artifacts import weight_record
+
 from .actions import ActionScaler
 from .inference import ExactPolicy
 from .preprocess import DrlVoPreprocessor
-from .weights import load_policy
+from .weights import DEFAULT_WEIGHTS, load_policy
 
 CONTROL_PERIOD = 0.05  # s; DRL-VO runs at 20 Hz and its scan history assumes it
 
@@ -33,6 +35,7 @@ class DrlVoPlanner:
         if threads is not None:
             torch.set_num_threads(int(threads))
         self.policy, self.meta = load_policy(weights)  # torch policy, kept for its users
+        self.weight_files = weight_record(weights or DEFAULT_WEIGHTS)  # for run records
         self.exact = ExactPolicy(self.policy)
         # Compile (or load from numba's cache) the kernels now, not in the first act, which
         # runs under the evaluator's step deadline.

@@ -31,6 +31,12 @@ def env_id(title: str, version: int = STANDARD_VERSION) -> str:
     return f"CrowdNav-{title}-v{version}"
 
 
+def gym_id(world: str, version: int) -> str | None:
+    """The gym id of a built-in world's env at ``version`` (None for a world file)."""
+    titles = {name: title for title, name in WORLD_IDS.items()}
+    return env_id(titles[world], version) if world in titles else None
+
+
 # The standard env's ids; `ALL_ENV_IDS` adds the older versions kept for stored results.
 ENV_IDS: tuple[str, ...] = tuple(env_id(title) for title in WORLD_IDS)
 ALL_ENV_IDS: tuple[str, ...] = tuple(env_id(t, v) for v in ENV_VERSIONS for t in WORLD_IDS)

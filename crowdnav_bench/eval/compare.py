@@ -16,7 +16,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from crowdnav_bench.eval.results import ResultsError, ResultsStore
+from crowdnav_bench.eval.results import ResultsError, ResultsStore, weights_differ
 from crowdnav_bench.eval.spec import RunSpec
 from crowdnav_bench.eval.stats import paired_comparison
 
@@ -68,6 +68,9 @@ def compare(out_a: str, out_b: str, metrics: Sequence[str] | None = None) -> lis
         lines.append(f"{'/'.join(map(str, cell))}: only in {'A' if cell in cells_a else 'B'}")
     for cell in [c for c in cells_a if c in cells_b]:
         runs_a, runs_b = cells_a[cell], cells_b[cell]
+        for side, runs in (("A", runs_a), ("B", runs_b)):
+            if problem := weights_differ(runs):
+                raise ResultsError(f"cell {'/'.join(map(str, cell))} of {side}: {problem}")
         parts = []
         for metric in wanted:
             name = labels.get(metric, metric)

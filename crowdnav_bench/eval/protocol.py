@@ -277,6 +277,7 @@ def _reason(exc: BaseException) -> str:
 
 
 def run_record(spec: RunSpec, env, planner, trials: list, wall: float) -> dict[str, Any]:
+    from crowdnav_bench.envs.registration import gym_id
     from crowdnav_bench.sim.config import config_to_dict
 
     summary = run_summary(trials)
@@ -290,7 +291,12 @@ def run_record(spec: RunSpec, env, planner, trials: list, wall: float) -> dict[s
         "config": {
             "sim": config_to_dict(env.cfg),
             "env_info": env.env_info(),
-            "planner": {"name": planner.name, "settings": _jsonable(settings)},
+            "planner": {
+                "name": planner.name,
+                "settings": _jsonable(settings),
+                "weights": dict(getattr(planner, "weight_files", {})),
+            },  # fmt: skip
+            "env": {"version": env.version.number, "id": gym_id(spec.world, env.version.number)},
             "world_source": str(env.world.source),
         },
         "platform": fingerprint(),

@@ -60,16 +60,31 @@ def versions() -> dict[str, str | None]:
         except importlib.metadata.PackageNotFoundError:
             found[dist] = None
     found["platform"] = platform.platform()
-    found["git_commit"] = _git_commit()
+    found["git_commit"] = _git("rev-parse", "HEAD")
+    # "-dirty" when the checkout had uncommitted changes: the commit alone does not say the code
+    found["git_describe"] = _git("describe", "--always", "--dirty")
     return found
 
 
-def _git_commit() -> str | None:
+def weights_differ(runs: Sequence[Mapping[str, Any]]) -> str | None:
+    """None when the runs (one cell's) that record their weight files all loaded the same
+    ones, else what differs. Runs recorded before records carried weights are not checked."""
+    first: dict[str, tuple[str, Any]] = {}
+    for run in runs:
+        weights = run.get("config", {}).get("planner", {}).get("weights")
+        if weights is not None:
+            first.setdefault(json.dumps(weights, sort_keys=True), (run["run_id"], weights))
+    if len(first) < 2:
+        return None
+    return "runs loaded different weights: " + "; ".join(
+        f"{run_id}: {weights}" for run_id, weights in first.values()
+    )
+
+
+def _git(*args: str) -> str | None:
     here = Path(__file__).resolve().parent
     try:
-        out = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5
-        )
+        out = subprocess.run(["git", *args], cwd=here, capture_output=True, text=True, timeout=5)
     except (OSError, subprocess.SubprocessError):
         return None
     return out.stdout.strip() or None if out.returncode == 0 else None

@@ -20,11 +20,12 @@ from typing import Any
 import numpy as np
 import torch
 
+from crowdnav_bench.artifacts import weight_record
 from crowdnav_bench.planners.priest import PriestPlanner
 
 from .features import FeatureBuilder
 from .inference import ExactDecoder, ExactPerception, ExactSampler
-from .weights import load_models
+from .weights import DEFAULT_WEIGHTS, load_models
 
 
 class CrowdSurferPlanner:
@@ -56,6 +57,7 @@ class CrowdSurferPlanner:
         # The torch networks stay loaded (training code and tests use them); acting uses their
         # kernel-independent copies.
         self.vqvae, self.perception, self.prior, self.meta = load_models(weights)
+        self.weight_files = weight_record(weights or DEFAULT_WEIGHTS)  # for run records
         self.exact_perception = ExactPerception(self.perception)
         self.exact_sampler = ExactSampler(self.prior)
         self.exact_decoder = ExactDecoder(self.vqvae)

@@ -135,6 +135,7 @@ def test_env_version_is_recorded_and_decides_the_crowd(capsys, crowd_world, tmp_
         runs[version] = json.loads((out / "summary.json").read_text())["runs"][0]
     assert runs[0]["spec"]["env_version"] == 0 and runs[1]["spec"]["env_version"] == 1
     assert runs[0]["config"]["sim"]["crowd"]["robot_reaction"] == "pedsim"
+    assert runs[1]["config"]["env"] == {"version": 1, "id": None}  # a world file: no gym id
     assert runs[1]["config"]["sim"]["crowd"]["robot_reaction"] == "attentive"
     capsys.readouterr()
     fails_with(capsys, ["--world", crowd_world, *FAST, "--env-version", "9"],
