@@ -77,8 +77,9 @@ def build_parser() -> argparse.ArgumentParser:
     add("--step-deadline", type=float, metavar="SECONDS",
         help=f"wall time one planner call may take before its trial fails as a planner error "
         f"(default {DEFAULT_STEP_DEADLINE:g}; 0: no limit)")  # fmt: skip
-    add("--planner-option", action="append", metavar="KEY=VALUE",
-        help="planner setting (JSON value), repeatable; applies to every planner")  # fmt: skip
+    add("--planner-option", action="append", metavar="[PLANNER.]KEY=VALUE",
+        help="planner setting (JSON value), repeatable; KEY=VALUE applies to every planner, "
+        "PLANNER.KEY=VALUE to that one, e.g. priest.iterations=2")  # fmt: skip
     add("--sim-option", action="append", metavar="KEY=VALUE",
         help="simulator setting (JSON value), dotted path into SimConfig, repeatable, e.g. "
         "crowd.robot_reaction=pedsim or crowd.radius=0.25")  # fmt: skip
@@ -161,6 +162,17 @@ def _nest(parents: list[str], leaf: str, value: Any) -> dict[str, Any]:
     return node
 
 
+def planner_settings(options: dict[str, Any], planner: str) -> dict[str, Any]:
+    """One planner's settings from ``--planner-option``: ``KEY=VALUE`` for every planner,
+    ``PLANNER.KEY=VALUE`` for that one (it wins over a bare KEY)."""
+    bare = {k: v for k, v in options["planner_option"].items() if "." not in k}
+    prefix = f"{planner}."
+    own = {
+        k[len(prefix) :]: v for k, v in options["planner_option"].items() if k.startswith(prefix)
+    }
+    return {**bare, **own}
+
+
 def _key_value(text: str, flag: str = "--planner-option") -> tuple[str, Any]:
     key, sep, value = text.partition("=")
     if not sep or not key.strip():
@@ -207,8 +219,13 @@ def validate(options: dict[str, Any], workers: int) -> dict[str, Any]:
         env_version(options["env_version"])
     except ValueError as exc:
         raise UsageError(f"--env-version: {exc}") from exc
+    for key in options["planner_option"]:
+        name, dot, _ = key.partition(".")
+        if dot and name not in options["planner"]:
+            raise UsageError(f"--planner-option {key}: {name!r} is not one of the --planner "
+                             f"planners ({', '.join(options['planner'])})")  # fmt: skip
     for planner in options["planner"]:
-        _check_planner(planner, options["planner_option"])
+        _check_planner(planner, planner_settings(options, planner))
     for world in options["world"]:
         _check_world(world, options)
     return options
@@ -359,15 +376,19 @@ def _run(args, options: dict[str, Any], out: Path, stored: dict | None) -> int:
         sweep = stored
     else:
         seeds = range(options["first_seed"], options["first_seed"] + options["seeds"])
-        specs = expand_sweep(
-            options["planner"], options["world"], options["peds"], seeds,
-            global_plan=options["global_plan"], changed_map=options["changed_map"],
-            goals=options["goals"], time_limit=options["time_limit"],
-            step_deadline=options["step_deadline"] or None,
-            planner_settings=options["planner_option"],
-            sim_overrides=sim_overrides(options["sim_option"]),
-            env_version=options["env_version"],
-        )  # fmt: skip
+        specs = [
+            spec
+            for planner in options["planner"]
+            for spec in expand_sweep(
+                [planner], options["world"], options["peds"], seeds,
+                global_plan=options["global_plan"], changed_map=options["changed_map"],
+                goals=options["goals"], time_limit=options["time_limit"],
+                step_deadline=options["step_deadline"] or None,
+                planner_settings=planner_settings(options, planner),
+                sim_overrides=sim_overrides(options["sim_option"]),
+                env_version=options["env_version"],
+            )
+        ]  # fmt: skip
         sweep = {"versions": versions(), "command": command_line(), "options": options,
                  "runs": [s.to_dict() for s in specs]}  # fmt: skip
     try:  # check what is on disk before saying anything, so a refusal is one line

@@ -126,6 +126,32 @@ def test_table_and_files(capsys, crowd_world, tmp_path):
     assert [r["type"] for r in records].count("trial") == 4
 
 
+def test_planner_options_can_name_their_planner(capsys, crowd_world, tmp_path):
+    out = tmp_path / "two"
+    argv = [
+        "--world",
+        crowd_world,
+        *FAST,
+        "--planner",
+        "priest,dwa",
+        "--out",
+        str(out),
+        "--planner-option",
+        "priest.iterations=2",
+        "--planner-option",
+        "priest.num_samples=20",
+    ]
+    assert main(argv) == 0
+    runs = {r["spec"]["planner"]: r for r in json.loads((out / "summary.json").read_text())["runs"]}
+    assert json.loads(runs["priest"]["spec"]["planner_settings"]) == {
+        "iterations": 2, "num_samples": 20}  # fmt: skip
+    assert runs["dwa"]["spec"]["planner_settings"] == "{}"
+    capsys.readouterr()
+    fails_with(capsys, ["--world", crowd_world, *FAST, "--planner", "dwa",
+                        "--planner-option", "priest.iterations=2"],
+               "priest.iterations", "not one of the --planner planners (dwa)")  # fmt: skip
+
+
 def test_env_version_is_recorded_and_decides_the_crowd(capsys, crowd_world, tmp_path):
     runs = {}
     for version in (0, 1):
