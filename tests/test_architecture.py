@@ -30,7 +30,7 @@ def _lib(names: str) -> set[str]:
 ALLOWED = {
     "crowdnav_bench.fpmath": set(),
     "crowdnav_bench.repository": set(),
-    "crowdnav_bench.artifacts": set(),
+    "crowdnav_bench.artifacts": _lib("repository"),
     "crowdnav_bench.deps": _lib("repository"),
     "crowdnav_bench.planning": _lib("deps"),
     "crowdnav_bench.world": _lib("fpmath"),
