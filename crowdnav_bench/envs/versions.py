@@ -32,10 +32,6 @@ class EnvVersion:
     global_search: str  # GlobalPlanner search: "astar" or "dijkstra" (same path costs)
     summary: str
 
-    @property
-    def robot_reaction(self) -> str:
-        return self.crowd["robot_reaction"]
-
 
 ENV_VERSIONS: dict[int, EnvVersion] = {
     0: EnvVersion(

@@ -236,8 +236,8 @@ def _spec_field(spec: Mapping[str, Any], key: str) -> Any:
     return spec.get(key)
 
 
-def _trial_pairs(runs_a, runs_b, trials_a, trials_b, seeds, field: str) -> list[tuple]:
-    pairs = []
+def _matched_trials(runs_a, runs_b, trials_a, trials_b, seeds):
+    """(seed, a's record, b's record) for every trial, seeds in order, trials by index."""
     for seed in seeds:
         ids = runs_a[seed]["run_id"], runs_b[seed]["run_id"]
         got = [trials.get(run_id) for trials, run_id in zip((trials_a, trials_b), ids, strict=True)]
@@ -248,11 +248,18 @@ def _trial_pairs(runs_a, runs_b, trials_a, trials_b, seeds, field: str) -> list[
         if set(ra) != set(rb):
             raise ValueError(f"paired_comparison: seed {seed}: trial indices differ")
         for i in sorted(ra):
-            for side, rec in (("a", ra[i]), ("b", rb[i])):
-                if not isinstance(rec.get(field), bool):
-                    raise ValueError(f"paired_comparison: trial {i} of {rec.get('run_id')} "
-                                     f"(runs_{side}) has no boolean {field!r}")  # fmt: skip
-            pairs.append((ra[i][field], rb[i][field]))
+            yield seed, ra[i], rb[i]
+
+
+def _trial_pairs(runs_a, runs_b, trials_a, trials_b, seeds, field: str) -> list[tuple]:
+    pairs = []
+    for _, rec_a, rec_b in _matched_trials(runs_a, runs_b, trials_a, trials_b, seeds):
+        for side, rec in (("a", rec_a), ("b", rec_b)):
+            if not isinstance(rec.get(field), bool):
+                raise ValueError(f"paired_comparison: trial {rec.get('trial')} of "
+                                 f"{rec.get('run_id')} (runs_{side}) has no boolean "
+                                 f"{field!r}")  # fmt: skip
+        pairs.append((rec_a[field], rec_b[field]))
     return pairs
 
 
@@ -358,13 +365,11 @@ def paired_time_to_goal(
     """
     a, b = _by_seed(runs_a, "a"), _by_seed(runs_b, "b")
     seeds = _check_pairing(a, b)
-    done = _trial_pairs(a, b, trials_a, trials_b, seeds, "success")
-    times = _trial_pairs_of(a, b, trials_a, trials_b, seeds, "time")
+    _trial_pairs(a, b, trials_a, trials_b, seeds, "success")  # checks every record has one
     per_seed: dict[int, list[float]] = {s: [] for s in seeds}
-    owners = [s for s in seeds for _ in range(a[s]["metrics"]["trials"])]
-    for seed, (ok_a, ok_b), (ta, tb) in zip(owners, done, times, strict=True):
-        if ok_a and ok_b:
-            per_seed[seed].append(float(ta) - float(tb))
+    for seed, rec_a, rec_b in _matched_trials(a, b, trials_a, trials_b, seeds):
+        if rec_a["success"] and rec_b["success"]:
+            per_seed[seed].append(float(rec_a["time"]) - float(rec_b["time"]))
     d = np.array([x for s in seeds for x in per_seed[s]])
     out: dict[str, Any] = {"metric": "time_to_goal", "seeds": seeds, "pairs": len(d),
                            "difference": None, "lo": None, "hi": None, "verdict": None}  # fmt: skip
@@ -387,13 +392,3 @@ def paired_time_to_goal(
         verdict = {"ahead": "faster", "behind": "slower", "level": "level"}
         out.update(lo=float(lo), hi=float(hi), verdict=verdict[_verdict(lo, hi, False)])
     return out
-
-
-def _trial_pairs_of(runs_a, runs_b, trials_a, trials_b, seeds, field: str) -> list[tuple]:
-    """(a, b) values of a numeric trial field, in `_trial_pairs`' order."""
-    pairs = []
-    for seed in seeds:
-        ra = {int(k): v for k, v in trials_a[runs_a[seed]["run_id"]].items()}
-        rb = {int(k): v for k, v in trials_b[runs_b[seed]["run_id"]].items()}
-        pairs += [(ra[i][field], rb[i][field]) for i in sorted(ra)]
-    return pairs
