@@ -16,8 +16,7 @@ import numpy as np
 from common import GLOBAL, RESULTS, Figure, Grid, Variant, parse_args, run_variant, write_table
 
 NAME = "compute_time"
-# env v1: the stored runs' env (attentive crowd); their rerun at the standard env v0 drops it.
-GRID = Grid(worlds=["lobby"], peds=[55], modes=[GLOBAL], seeds=1, goals=5, env_version=1)
+GRID = Grid(worlds=["lobby"], peds=[55], modes=[GLOBAL], seeds=1, goals=5)
 VARIANTS = [
     Variant("DRL-VO", "drl_vo"),
     Variant("PRIEST", "priest"),

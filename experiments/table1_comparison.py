@@ -27,12 +27,10 @@ from common import (
 from paper import CROWDSURFER_SUCCESS_RANGE, DRL_VO_SUCCESS, HEADLINE
 
 NAME = "table1_comparison"
-# env v1: the stored runs' env (attentive crowd); their rerun at the standard env v0 drops it.
 GRID = Grid(
     worlds=["lobby", "cumberland", "square"],
     peds=[35, 55],
     modes=[GLOBAL, NO_GLOBAL],
-    env_version=1,
 )
 VARIANTS = [Variant("DRL-VO", "drl_vo"), Variant("CrowdSurfer", "crowdsurfer")]
 PLAN = {"global": "global plan", "noglobal": "no plan"}

@@ -23,8 +23,7 @@ from common import (
 )
 
 NAME = "table2_changed_map"
-# env v1: the stored runs' env (attentive crowd); their rerun at the standard env v0 drops it.
-GRID = Grid(worlds=["square"], peds=[25], modes=[CHANGED], env_version=1)
+GRID = Grid(worlds=["square"], peds=[25], modes=[CHANGED])
 VARIANTS = [Variant("DRL-VO", "drl_vo"), Variant("CrowdSurfer", "crowdsurfer")]
 CELL = ("square", 25, "global-changed")
 

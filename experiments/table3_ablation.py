@@ -26,8 +26,7 @@ from common import (
 from paper import ABLATION_SUCCESS
 
 NAME = "table3_ablation"
-# env v1: the stored runs' env (attentive crowd); their rerun at the standard env v0 drops it.
-GRID = Grid(worlds=["cumberland"], peds=[35], modes=[GLOBAL], env_version=1)
+GRID = Grid(worlds=["cumberland"], peds=[35], modes=[GLOBAL])
 VARIANTS = [
     Variant("PRIEST 2 it", "priest", {"iterations": 2}),
     Variant("PRIEST 10 it", "priest", {"iterations": 10}),
