@@ -12,6 +12,7 @@ planner, as all_worlds_success.{md,csv}.
 from dataclasses import replace
 
 from common import (
+    FIELD_NOTES,
     GLOBAL,
     SUCCESS_NOTES,
     VERDICT_NOTES,
@@ -20,6 +21,7 @@ from common import (
     Variant,
     compare,
     failure_figures,
+    field_figures,
     parse_args,
     run_variant,
     success_figures,
@@ -71,6 +73,7 @@ def planner_tables(name: str, title: str, grid: Grid, results: dict) -> str:
                     "min gap m": Figure.of(m["min_pedestrian_distance"]),
                     "time < 1.2 m %": Figure.of(m["personal_space_fraction"], 100.0, digits=1),
                     "irregularity rad/m": Figure.of(m["path_irregularity"]),
+                    **field_figures(m, grid.goals),
                 })  # fmt: skip
                 for line, rule in ((own, "own"), (paper, "paper")):
                     figure = rows[-1][f"{rule} success"]
@@ -84,7 +87,7 @@ def planner_tables(name: str, title: str, grid: Grid, results: dict) -> str:
         f"planner's against {REFERENCE}. Failures per run of {grid.goals} trials (ped. coll.: "
         "robot-caused only), mean over seeds ± 95 % t-interval; min gap: the smallest distance "
         "between the robot's and a pedestrian's disc over a run (negative: contact); time < "
-        "1.2 m: share of driving time with a pedestrian within 1.2 m."
+        f"1.2 m: share of driving time with a pedestrian within 1.2 m. {FIELD_NOTES}"
     )
     write_table(
         f"{name}_success", f"{title}: both success rates", success,

@@ -264,6 +264,29 @@ def failure_figures(m: Mapping[str, Any]) -> dict[str, Figure]:
     }
 
 
+def field_figures(m: Mapping[str, Any], goals: int) -> dict[str, Figure]:
+    """The field's social-navigation metrics of a cell (docs/evaluator.md, "Metrics"), as table
+    columns. Runs stored before these metrics existed show "–"."""
+    return {
+        "SPL": Figure.of(m.get("spl")),
+        "min TTC s": Figure.of(m.get("mean_min_time_to_collision"), digits=1),
+        "jerk m/s³": Figure.of(m.get("mean_jerk"), digits=1),
+        "intimate s / trial": Figure.of(m.get("intimate_zone_time"), 1.0 / goals),
+        "ped. delay %": Figure.of(m.get("pedestrian_delay_fraction"), 100.0, digits=1),
+        "wall clearance m": Figure.of(m.get("min_static_clearance")),
+    }
+
+
+FIELD_NOTES = (
+    "SPL: success weighted by the prior-map path length over the length driven. min TTC: each "
+    "trial's smallest time to collision with a pedestrian (constant-velocity discs), mean over "
+    "trials. jerk: mean |jerk| of the robot. intimate: time with a pedestrian closer than "
+    "0.45 m, edge to edge. ped. delay: the time the robot costs the people near it, as a share "
+    "of their time near it. wall clearance: the smallest gap to static geometry over a run. "
+    "Each a mean over seeds ± 95 % t-interval; definitions in docs/evaluator.md."
+)
+
+
 SUCCESS_NOTES = (
     "Two success rates: *own*, the robot's own (goal reached with no collision it caused and "
     "no static collision, in time; a pedestrian walking into it does not fail the trial), and "

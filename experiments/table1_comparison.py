@@ -11,6 +11,7 @@ Writes experiments/results/table1_comparison.{md,csv} and table1_headline.{md,cs
 """
 
 from common import (
+    FIELD_NOTES,
     GLOBAL,
     NO_GLOBAL,
     SUCCESS_NOTES,
@@ -19,6 +20,7 @@ from common import (
     Grid,
     Variant,
     compare,
+    field_figures,
     parse_args,
     run_variant,
     write_pairs,
@@ -65,6 +67,7 @@ def main(argv=None) -> str:
                         "time s": Figure.of(m["avg_time"], digits=1),
                         "length m": Figure.of(m["avg_path_length"], digits=1),
                         "speed m/s": Figure.of(m["avg_speed"]),
+                        **field_figures(m, GRID.goals),
                     })  # fmt: skip
                 drl, cs = results["DRL-VO"], results["CrowdSurfer"]
                 headline.append({
@@ -82,7 +85,7 @@ def main(argv=None) -> str:
         "over the robot's own successful trials, mean over seeds ± 95 % t-interval. The "
         "paper's per-cell CrowdSurfer figures are not in our reference notes, only their "
         f"range; its time, length and speed and its no-plan figures neither. Paper headline: "
-        f"{HEADLINE}."
+        f"{HEADLINE}. {FIELD_NOTES}"
     )
     table = write_table(NAME, "Table 1: DRL-VO vs CrowdSurfer", rows, notes)
     summary = write_table(

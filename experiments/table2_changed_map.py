@@ -10,12 +10,14 @@ Writes experiments/results/table2_changed_map.{md,csv}.
 
 from common import (
     CHANGED,
+    FIELD_NOTES,
     SUCCESS_NOTES,
     VERDICT_NOTES,
     Figure,
     Grid,
     Variant,
     compare,
+    field_figures,
     parse_args,
     run_variant,
     write_pairs,
@@ -45,6 +47,7 @@ def main(argv=None) -> str:
             "ped. collisions": Figure.of(m["pedestrian_collisions"], digits=1),
             "timeouts": Figure.of(m["timeouts"], digits=1),
             "time s": Figure.of(m["avg_time"], digits=1),
+            **field_figures(m, GRID.goals),
             **compare(against, results[variant.label], CELL, "CrowdSurfer vs this"),
         })  # fmt: skip
     write_pairs(NAME, "Table 2", GRID.pair_groups(results), GRID.env_note())
@@ -52,7 +55,7 @@ def main(argv=None) -> str:
         f"{GRID.env_note()} "
         f"{GRID.seeds} seeds. {SUCCESS_NOTES} Failures per run of 20 trials, mean over seeds "
         f"± 95 % t-interval (ped. collisions: robot-caused only). {VERDICT_NOTES} The paper's "
-        "figures for this table are not in our reference notes (n/a)."
+        f"figures for this table are not in our reference notes (n/a). {FIELD_NOTES}"
     )
     return write_table(NAME, "Table 2: changed map (Square, 25 pedestrians)", rows, notes)
 

@@ -11,6 +11,7 @@ Writes experiments/results/table3_ablation.{md,csv}.
 """
 
 from common import (
+    FIELD_NOTES,
     GLOBAL,
     SUCCESS_NOTES,
     VERDICT_NOTES,
@@ -18,6 +19,7 @@ from common import (
     Grid,
     Variant,
     compare,
+    field_figures,
     parse_args,
     run_variant,
     write_pairs,
@@ -56,6 +58,7 @@ def main(argv=None) -> str:
             "ped. collisions": Figure.of(m["pedestrian_collisions"], digits=1),
             "static collisions": Figure.of(m["static_collisions"], digits=1),
             "timeouts": Figure.of(m["timeouts"], digits=1),
+            **field_figures(m, GRID.goals),
             **compare(against, results[variant.label], CELL, "CrowdSurfer vs this"),
         })  # fmt: skip
     write_pairs(NAME, "Table 3", GRID.pair_groups(results), GRID.env_note())
@@ -65,7 +68,7 @@ def main(argv=None) -> str:
         f"plan). {SUCCESS_NOTES} Time, length and speed over the robot's own successful "
         "trials; failures per run of 20 trials (ped. collisions: robot-caused only); mean over "
         f"seeds ± 95 % t-interval. {VERDICT_NOTES} The paper's time, length and speed for this "
-        "table are not in our reference notes."
+        f"table are not in our reference notes. {FIELD_NOTES}"
     )
     return write_table(NAME, "Table 3: PRIEST alone vs CrowdSurfer (Cumberland, 35 pedestrians)",
                        rows, notes)  # fmt: skip
