@@ -9,8 +9,10 @@
 # 2026-12-19 as weights/crowdsurfer.pt); each pair of
 # trainings runs side by side on one thread each (this machine has two cores). Nothing here
 # touches the shipped weights: candidates are written under $OUT (default
-# planners/crowdsurfer/retrain, committed: checkpoints, curves, candidate weights, logs and the
-# held-out runs) and copied by hand.
+# experiments/crowdsurfer_retrain, committed: checkpoints, curves, candidate weights, logs and the
+# held-out runs; its README lists them) and copied by hand. The committed folder holds no
+# crowdsurfer_L4.pt: that candidate was shipped, and planners/crowdsurfer/weights/crowdsurfer.pt
+# is the one copy; a rerun writes it again from the _L4 checkpoints (leave that copy uncommitted).
 #
 # Held-out evaluation: seeds 100-102 (the experiments use 0-4), Cumberland and Lobby at 35 and
 # 55 pedestrians without the global plan, each candidate paired against the shipped weights.
@@ -29,7 +31,7 @@ set -euo pipefail
 REPO=$(cd "$(dirname "$0")/.." && pwd)
 PY=${PY:-python}
 DATA=${DATA:-$REPO/data/crowdsurfer_oracle}
-OUT=${OUT:-$REPO/planners/crowdsurfer/retrain}
+OUT=${OUT:-$REPO/experiments/crowdsurfer_retrain}
 LATENTS=${LATENTS:-"2 4"}
 mkdir -p "$OUT"
 OUT=$(realpath "$OUT")

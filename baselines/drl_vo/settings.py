@@ -93,7 +93,7 @@ class TrainSettings:
     validation_seed: int = 5000  # first reset of the validation chain (--validate too)
     # The validation chain's crowd (None: the training crowd). Where pure pursuit is at the
     # ceiling (attentive, 35 people) validation cannot tell candidates apart; "pedsim" or 55
-    # people can (scripts/drl_vo_gap.py).
+    # people can (experiments/investigations/drl_vo_gap.py).
     validation_reaction: str | None = None
     validation_peds: int | None = None
     curve_window: int = 100  # episodes in the rolling success rate

@@ -19,7 +19,8 @@ The recorded positions are interpolated linearly to PRIEST's sample times and mo
 robot frame; the pedestrians whose future comes within reach of the robot over the horizon
 (``max_pedestrians`` of them, nearest approach first) become PRIEST's dynamic obstacles.
 
-What is approximated, and measured in ``scripts/expert_success.py --prediction-error``:
+What is approximated, and measured in
+``experiments/investigations/expert_success.py --prediction-error``:
 
 1. The robot's motion in the rollout is the previous plan, not the one about to be chosen (nor
    the re-plans of the next steps); the pedestrians react to the robot (``attentive``), so
@@ -32,7 +33,7 @@ What is approximated, and measured in ``scripts/expert_success.py --prediction-e
 3. With ``every=k > 1`` one rollout (k - 1 steps longer) serves k planning steps.
 
 Cost: a rollout is ~50 simulator steps (about 0.25 ms each on one core) plus the state load;
-PRIEST's larger budget dominates (``ms/step`` in ``scripts/expert_success.py``).
+PRIEST's larger budget dominates (``ms/step`` in ``experiments/investigations/expert_success.py``).
 
 Use: ``PriestOracle(env=env)`` or ``PriestOracle()`` then ``planner.attach(env)`` (or
 ``planner.reset({"env": env, ...})``); afterwards ``act(obs)`` as any planner, with ``obs`` the

@@ -340,7 +340,8 @@ def test_bounded_mean_stays_in_the_action_box_and_round_trips(tmp_path):
 def test_action_stats_script_sees_a_saturated_speed_mean(tmp_path):
     import importlib.util
 
-    script = Path(__file__).resolve().parents[2] / "scripts" / "drl_vo_action_stats.py"
+    root = Path(__file__).resolve().parents[2]
+    script = root / "experiments" / "investigations" / "drl_vo_action_stats.py"
     spec = importlib.util.spec_from_file_location("drl_vo_action_stats", script)
     stats = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(stats)

@@ -433,7 +433,7 @@ def test_registered_lazily_without_importing_torch():
 
 def test_shipped_prior_passes_an_obstacle_on_both_sides():
     """The diversity figure's scene: the trained prior proposes both ways round the pillar."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "experiments" / "investigations"))
     from crowdsurfer_diversity import scene, sides
 
     planner = CrowdSurferPlanner(warm_start=False)

@@ -1,6 +1,7 @@
 """Draw CrowdSurfer's prior samples, PRIEST's refinement and the chosen plan on a fixed scene.
 
-    python scripts/crowdsurfer_diversity.py [--out docs/images/crowdsurfer_diversity.png]
+    python experiments/investigations/crowdsurfer_diversity.py \\
+        [--out docs/images/crowdsurfer_diversity.png]
 
 The scene: a pillar (disc of radius 0.4 m) 2.5 m straight ahead on the way to a goal 7 m
 ahead, a wall on each side 3 m away, nobody else (``--pedestrian`` adds one walking towards the

@@ -4,14 +4,15 @@
 # CrowdSurfer, then CrowdSurfer paired against each. With the default crowd every planner sits at
 # 0.94-0.99 there (experiments/table3_ablation.py), too close to the ceiling to rank them.
 #
-#     bash scripts/table3_pedsim.sh        # from anywhere, after the README's set-up (`make`)
+#     bash experiments/investigations/table3_pedsim.sh   # from anywhere, after the README's set-up
 #
-# Each sweep resumes (--resume) when its folder exists. About 22 min on two workers.
+# Each sweep resumes (--resume) when its folder exists. About 22 min on two workers. Writes
+# experiments/table3_pedsim/ (committed: the four sweeps and compare.txt; its README says more).
 set -euo pipefail
 
-REPO=$(cd "$(dirname "$0")/.." && pwd)
+REPO=$(cd "$(dirname "$0")/../.." && pwd)
 PY=${PY:-python}
-OUT=${OUT:-$REPO/planners/crowdsurfer/retrain/table3_pedsim}
+OUT=${OUT:-$REPO/experiments/table3_pedsim}
 mkdir -p "$OUT"
 OUT=$(realpath "$OUT")
 

@@ -1,6 +1,7 @@
 """Where a DRL-VO policy's speed mean sits: inside the action box, or past full speed.
 
-    python scripts/drl_vo_action_stats.py baselines/drl_vo/weights/drl_vo.pt other.pt --episodes 8
+    python experiments/investigations/drl_vo_action_stats.py baselines/drl_vo/weights/drl_vo.pt \\
+        other.pt --episodes 8
 
 Drives each weight file deterministically through the first `--episodes` trials of the
 training validation chain (first reset seeded with `--seed`, default 6000, the held-out chain)

@@ -1,6 +1,7 @@
 """Where a planner's pedestrian contacts come from: who caused them, from which side, how fast.
 
-    python scripts/collision_geometry.py --planner crowdsurfer --world lobby --peds 35 --trials 30
+    python experiments/investigations/collision_geometry.py --planner crowdsurfer --world lobby \\
+        --peds 35 --trials 30
 
 Drives `--trials` random start/goal trials (env seeds `--seed` onwards; an episode ends at the
 robot's own collision, goes on through contacts pedestrians cause) and reads every contact the

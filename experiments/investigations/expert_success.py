@@ -1,7 +1,8 @@
 """Robot's-own success of CrowdSurfer's expert candidates on random legs, paired.
 
-    python scripts/expert_success.py --legs 60 --workers 2
-    python scripts/expert_success.py --legs 40 --planners oracle --every 5 --prediction-error
+    python experiments/investigations/expert_success.py --legs 60 --workers 2
+    python experiments/investigations/expert_success.py --legs 40 --planners oracle --every 5 \\
+        --prediction-error
 
 Leg i is ``env.reset(seed=seed + i)`` of a fresh env (Lobby, 35 pedestrians, global plan by
 default): a new crowd and a random start/goal pair, the same for every planner, so the

@@ -20,7 +20,7 @@ Sections (``--sections``, comma-separated; default all but ``throughput``):
 
 From the repository root, after the README's set-up (``make``, an editable install):
 
-    python scripts/drl_vo_gap.py --episodes 60 --seeds 3
+    python experiments/investigations/drl_vo_gap.py --episodes 60 --seeds 3
 """
 
 from __future__ import annotations
