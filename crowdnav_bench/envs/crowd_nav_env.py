@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import math
 import os
+import time
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -13,11 +14,14 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from crowdnav_bench.envs.latency import Actuation, parse_latency, step_with_latency
 from crowdnav_bench.envs.path_ahead import PathAhead
 from crowdnav_bench.envs.render import TopDownRenderer
 from crowdnav_bench.envs.versions import STANDARD_VERSION, EnvVersion, env_version
 from crowdnav_bench.sim.config import SimConfig, config_to_dict, replace_nested
 from crowdnav_bench.sim.global_planner import GlobalPlanner, path_length, straight_line
+from crowdnav_bench.sim.perception import Tracker
+from crowdnav_bench.sim.robot import clip_command
 from crowdnav_bench.sim.simulator import Simulator
 from crowdnav_bench.world.geometry import obstacle_geometry, static_geometry
 from crowdnav_bench.world.grid import FreeSpace
@@ -91,6 +95,9 @@ class CrowdNavEnv(gym.Env):
     * ``path`` (path_points, 2): the next points of the global path, ``path_spacing`` apart;
       past the goal the rows repeat it. With ``global_plan=False`` it is the straight line.
     * ``velocity`` (2,): the robot's current (v, omega).
+      ``sim_config={"perception": {"mode": "visible"}}`` (or ``"noisy"``) reports only the
+      people the lidar sees (and, noisy, with a tracker's errors): docs/perception.md. Each
+      row's track id is then in ``env.track_ids``.
 
     ## Action Space
     ``Box([v_min, -omega_max], [v_max, omega_max])`` = ``[0, -2] .. [1, 2]``: commanded forward
@@ -162,6 +169,11 @@ class CrowdNavEnv(gym.Env):
     * v1 (2026-12-18): contacts attributed, pedestrian-caused ones do not end the episode; the
       ``attentive`` crowd (nobody walks into the robot), the 0.3 m body radius in the wall
       force and Dijkstra's global search. The
+    * ``latency``: ``"none"`` (default, lock-step), ``"fixed:S"`` or ``"measured[:SCALE]"``
+      (crowdnav_bench.envs.latency): the action given to ``step`` takes effect S seconds (the
+      wall time since the last observation x SCALE, with ``measured``) later, the previous one
+      holding meanwhile; ``step`` then runs control periods until the agent is free again and
+      returns the observation of that tick, with the reward summed over them.
       experiment results stored before 2026-12-21 ran v1 (their run specs say
       ``env_version``; records without one are v1).
     """
@@ -198,6 +210,7 @@ class CrowdNavEnv(gym.Env):
             raise ValueError(f"num_pedestrians must be an integer >= 0, got {num_pedestrians!r}")
         self.world = resolve_world(world)
         self.cfg = cfg
+        latency: str | None = None,
         self.num_pedestrians = int(num_pedestrians)
         self.global_plan = bool(global_plan)
         self.changed_map = bool(changed_map)
@@ -229,6 +242,14 @@ class CrowdNavEnv(gym.Env):
         self.observation_space = spaces.Dict(
             {
                 "scan": spaces.Box(0.0, cfg.lidar.range_max, (cfg.lidar.num_beams,), np.float32),
+        # docs/perception.md: None for ground_truth, whose tracks are Simulator.pedestrian_tracks
+        self.tracker = None if cfg.perception.mode == "ground_truth" else _tracker(cfg)
+        self.track_ids = np.full(cfg.max_tracked, -1, dtype=np.int64)
+        self.latency = parse_latency(latency)
+        self.actuation = (
+            None if self.latency.kind == "none" else Actuation(cfg.substeps, cfg.physics_dt)
+        )
+        self.returned_at = 0.0  # wall clock when reset last returned (latency "measured")
                 "pedestrians": spaces.Box(-ped_hi, ped_hi, dtype=np.float32),
                 "pedestrians_mask": spaces.Box(0.0, 1.0, (m,), np.float32),
                 "goal": spaces.Box(-span, span, (2,), np.float32),
@@ -290,7 +311,10 @@ class CrowdNavEnv(gym.Env):
         else:
             self.sim.reset(self.np_random, start)
         self._begin_trial(goal)
-        return self._observation(), self._info(None)
+        obs, info = self._observation(), self._info(None)
+        if self.latency.kind == "measured":
+            self.returned_at = time.perf_counter()
+        return obs, info
 
     def _trial_endpoints(self, options: dict, keep: bool) -> tuple[Pose | None, np.ndarray]:
         start = options.get("start")
@@ -304,6 +328,10 @@ class CrowdNavEnv(gym.Env):
             start_xy, goal = self._sample_pair(origin)
             if start is None and not keep:
                 start = Pose(*start_xy, float(self.np_random.uniform(-math.pi, math.pi)))
+        if self.tracker is not None and (not keep or start is not None):
+            self.tracker.reset(_perception_rng(self.np_random, seed, self.tracker.rng))
+        if self.actuation is not None:
+            self.actuation.reset()
         goal = np.asarray(goal, dtype=float).reshape(-1)
         if goal.shape != (2,) or not np.all(np.isfinite(goal)):
             raise ValueError(f"reset option 'goal' must be two finite numbers, got {goal.tolist()}")
@@ -335,7 +363,23 @@ class CrowdNavEnv(gym.Env):
         self._prev_goal_dist = self._goal_distance()
 
     def step(self, action):
-        events = self.sim.step(action)
+        if self.actuation is not None:
+            return step_with_latency(self, action)
+        return self._advance(self.sim.step(action))
+
+    def decide(self, action, latency_us: int) -> None:
+        """With a latency: hand over the command decided at this tick, taking effect
+        ``latency_us`` microseconds later (`Actuation`); only while ``actuation.free``. A bad
+        action raises here, before anything moves."""
+        clip_command(action, self.cfg.robot)
+        self.actuation.decide(np.asarray(action, dtype=np.float64).reshape(-1), latency_us)
+
+    def tick(self):
+        """With a latency: one control period under the commands in force and in flight; the
+        same return as ``step``."""
+        return self._advance(self.sim.step(*self.actuation.plan_tick()))
+
+    def _advance(self, events):
         self.trial_time = round(self.trial_time + self.cfg.control_period, 9)
         self.trial_contacts += events.pedestrian_caused_contacts
         robot = self.sim.robot
@@ -373,7 +417,15 @@ class CrowdNavEnv(gym.Env):
     # ----------------------------------------------------------------- observation
     def _observation(self) -> dict[str, np.ndarray]:
         sim, robot = self.sim, self.sim.robot
-        tracks, mask = sim.pedestrian_tracks()
+        scan = None
+        if self.tracker is None:
+            tracks, mask = sim.pedestrian_tracks()
+        else:
+            scan, hits = sim.scan_hits(self.np_random)
+            tracks, mask = self.tracker.observe(
+                sim.time, (robot.x, robot.y, robot.yaw), sim.ped_pos, sim.ped_vel, hits
+            )
+            self.track_ids = self.tracker.ids.copy()
         vel = tracks[:, 2:]  # clipped in place; maximum then minimum is np.clip without NaNs
         np.minimum(np.maximum(vel, -PED_SPEED_BOUND, out=vel), PED_SPEED_BOUND, out=vel)
         c, s = math.cos(robot.yaw), math.sin(robot.yaw)
@@ -384,7 +436,7 @@ class CrowdNavEnv(gym.Env):
         for a in (goal, path):
             np.minimum(np.maximum(a, -span, out=a), span, out=a)
         return {
-            "scan": sim.scan(self.np_random),
+            "scan": sim.scan(self.np_random) if scan is None else scan,
             "pedestrians": tracks,
             "pedestrians_mask": mask,
             "goal": goal,
@@ -478,3 +530,19 @@ def _sim_config(
         cfg = replace_nested(cfg, control_period=float(control_period))
     cfg.substeps  # noqa: B018 - validates control_period against physics_dt early
     return cfg
+PERCEPTION_STREAM = 0x70657263  # "perc": the noisy tracker's stream of the episode seed
+
+
+def _tracker(cfg: SimConfig) -> Tracker:
+    return Tracker(cfg.perception, cfg.tracking_radius, cfg.max_tracked)
+
+
+def _perception_rng(np_random, seed: int | None, current):
+    """The noisy tracker's Generator: a stream of its own from the episode seed (so it leaves
+    the env's ``np_random`` alone), renewed on a seeded reset, kept otherwise."""
+    if seed is None and current is not None:
+        return None  # keep the running stream
+    entropy = np_random.bit_generator.seed_seq.entropy
+    return np.random.default_rng(np.random.SeedSequence([entropy, PERCEPTION_STREAM]))
+
+

@@ -100,6 +100,54 @@ class CrowdConfig:
             )
 
 
+# What the observation's pedestrian tracks are built from (docs/perception.md).
+PERCEPTION_MODES = ("ground_truth", "visible", "noisy")
+
+
+@dataclass(frozen=True)
+class PerceptionConfig:
+    """How the observation's pedestrian tracks are made; docs/perception.md gives each value's
+    source. ``ground_truth`` (default) is every pedestrian within the tracking radius, as
+    before this setting existed; the other fields only act in the other modes."""
+
+    mode: str = "ground_truth"  # ground_truth | visible | noisy
+    # beams whose first hit is a person's disc for the person to be detected: leg_tracker's
+    # min_points_per_cluster (angusleigh/leg_tracker, the CrowdSurfer authors' fork's tracker)
+    min_beams: int = 3
+    # s a person may go undetected and come back under the same track id: leg_detector's
+    # no_observation_timeout (wg-perception/people)
+    track_gap: float = 0.5
+    # noisy: m of Gaussian noise on each detected position, per axis: leg_tracker's std_obs
+    position_std: float = 0.1
+    # noisy: frames of a track's noisy positions its velocity is fitted over (least squares)
+    velocity_window: int = 5
+    # noisy: chance per frame that a detected person is missed
+    miss_rate: float = 0.1
+    # noisy: chance per frame that a detected person's track passes to the nearest other
+    # detected person within switch_radius (or, with none there, to a new id)
+    switch_rate: float = 0.01
+    switch_radius: float = 1.0  # m: leg_detector's max_track_jump
+
+    def __post_init__(self):
+        if self.mode not in PERCEPTION_MODES:
+            raise ValueError(
+                f"perception.mode must be one of {', '.join(PERCEPTION_MODES)}, got {self.mode!r}"
+            )
+        checks = (
+            ("min_beams", self.min_beams >= 1, ">= 1 beam"),
+            ("track_gap", 0.0 <= self.track_gap <= 60.0, "0..60 s"),
+            ("position_std", 0.0 <= self.position_std <= 5.0, "0..5 m"),
+            ("velocity_window", 2 <= self.velocity_window <= 100, "2..100 frames"),
+            ("miss_rate", 0.0 <= self.miss_rate < 1.0, "0 <= rate < 1"),
+            ("switch_rate", 0.0 <= self.switch_rate <= 1.0, "0..1"),
+            ("switch_radius", 0.0 < self.switch_radius <= 10.0, "> 0 and <= 10 m"),
+        )
+        for name, ok, allowed in checks:
+            if not ok:
+                value = getattr(self, name)
+                raise ValueError(f"perception.{name} must be {allowed}, got {value!r}")
+
+
 @dataclass(frozen=True)
 class SimConfig:
     control_period: float = 0.1  # s (10 Hz)
@@ -109,6 +157,7 @@ class SimConfig:
     crowd: CrowdConfig = field(default_factory=CrowdConfig)
     tracking_radius: float = 15.0  # m, pedestrians reported in the observation
     max_tracked: int = 32
+    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
 
     @property
     def substeps(self) -> int:

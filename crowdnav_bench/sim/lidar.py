@@ -141,6 +141,68 @@ def cast_scan(pose, edges, discs, agents, agent_radius, sensor_dirs, angle_min, 
     return ranges
 
 
+@numba.njit(cache=True)
+def _ray_disc_hits(ranges, hits, i0, i1, ox, oy, beams, cx, cy, r, k):
+    """`_ray_disc`, also writing ``k`` into ``hits`` wherever this disc is the nearest so far."""
+    fx, fy = ox - cx, oy - cy
+    c = fx * fx + fy * fy - r * r
+    for i in range(i0, i1 + 1):
+        dx, dy = beams[i, 0], beams[i, 1]
+        b = fx * dx + fy * dy
+        disc = b * b - c
+        if disc < 0.0:
+            continue
+        t = -b - math.sqrt(disc)
+        if t > 0.0 and t < ranges[i]:
+            ranges[i] = t
+            hits[i] = k
+
+
+@numba.njit(cache=True)
+def cast_scan_hits(
+    pose, edges, discs, agents, agent_radius, sensor_dirs, angle_min, inc, r_min, r_max
+):  # fmt: skip
+    """`cast_scan`, and which agent each beam hit first: (ranges, hits), hits[i] the agent's row
+    or -1 (a wall, an obstacle, nothing). The ranges are `cast_scan`'s, operation for operation
+    (the same passes in the same order), so they are the same bits."""
+    num_beams = sensor_dirs.shape[0]
+    ranges = np.full(num_beams, np.inf)
+    hits = np.full(num_beams, -1, dtype=np.int64)
+    ox, oy, heading = pose[0], pose[1], pose[2]
+    ch, sh = math.cos(heading), math.sin(heading)
+    beams = np.empty((num_beams, 2))
+    for i in range(num_beams):
+        beams[i, 0] = sensor_dirs[i, 0] * ch - sensor_dirs[i, 1] * sh
+        beams[i, 1] = sensor_dirs[i, 0] * sh + sensor_dirs[i, 1] * ch
+    _cast_edges(ranges, ox, oy, heading, angle_min, inc, r_max, edges, beams)
+    _cast_discs(ranges, ox, oy, heading, angle_min, inc, r_max, discs, beams)
+    n = num_beams
+    for k in range(agents.shape[0]):  # `_cast_discs` over the agents, keeping who was hit
+        cx, cy, r = agents[k, 0], agents[k, 1], agent_radius
+        dx, dy = cx - ox, cy - oy
+        dc = math.sqrt(dx * dx + dy * dy)
+        if dc - r > r_max:
+            continue
+        if dc <= r:  # sensor inside the disc: every beam is blocked at once
+            for i in range(n):
+                ranges[i] = 0.0
+                hits[i] = k
+            continue
+        mid = _wrap(math.atan2(dy, dx) - heading)
+        half = math.asin(r / dc)
+        lo, hi = mid - half, mid + half
+        for shift in (-TWO_PI, 0.0, TWO_PI):
+            i0, i1 = _beam_span(lo + shift, hi + shift, angle_min, inc, n)
+            _ray_disc_hits(ranges, hits, i0, i1, ox, oy, beams, cx, cy, r, k)
+    for i in range(num_beams):
+        if ranges[i] > r_max:
+            ranges[i] = r_max
+            hits[i] = -1
+        elif ranges[i] < r_min:
+            ranges[i] = r_min
+    return ranges, hits
+
+
 class Lidar:
     """The robot's scanner: `scan(pose, pedestrians)` -> float32 ranges (LaserScan order)."""
 
@@ -165,6 +227,21 @@ class Lidar:
             np.ascontiguousarray(agents, dtype=np.float64).reshape(-1, 2), self.agent_radius,
             self._sensor_dirs, cfg.angle_min, cfg.angle_increment, cfg.range_min, cfg.range_max,
         )  # fmt: skip
+        return self._noisy(ranges, rng)
+
+    def scan_hits(self, pose, agents: np.ndarray, rng: np.random.Generator | None = None):
+        """`scan`'s ranges (the same values, the same draws from ``rng``) and, per beam, the
+        row of the agent it hit first, -1 for anything else (`cast_scan_hits`)."""
+        cfg = self.cfg
+        ranges, hits = cast_scan_hits(
+            np.asarray(pose, dtype=np.float64), self.edges, self.discs,
+            np.ascontiguousarray(agents, dtype=np.float64).reshape(-1, 2), self.agent_radius,
+            self._sensor_dirs, cfg.angle_min, cfg.angle_increment, cfg.range_min, cfg.range_max,
+        )  # fmt: skip
+        return self._noisy(ranges, rng), hits
+
+    def _noisy(self, ranges: np.ndarray, rng: np.random.Generator | None) -> np.ndarray:
+        cfg = self.cfg
         if cfg.noise_std > 0 and rng is not None:
             hit = ranges < cfg.range_max
             noisy = ranges + rng.normal(0.0, cfg.noise_std, size=ranges.shape)

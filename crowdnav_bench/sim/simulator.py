@@ -122,8 +122,16 @@ class Simulator:
         self.physics.place_robot(self.robot.x, self.robot.y, self.robot.yaw)
 
     # ----------------------------------------------------------------- stepping
-    def step(self, cmd) -> StepEvents:
+    def step(self, cmd, held=None, switch: int = 0) -> StepEvents:
+        """One control period commanding ``cmd``; with ``held``, the substeps before ``switch``
+        (0..substeps) still command ``held``, the one in force before (a compute latency)."""
         target = clip_command(cmd, self.cfg.robot)
+        if held is not None and switch > 0:
+            if not 0 < switch <= self.substeps:
+                raise ValueError(f"switch must be 0..{self.substeps} substeps, got {switch!r}")
+            first, target = target, clip_command(held, self.cfg.robot)
+        else:
+            first, switch = target, self.substeps
         dt = self.cfg.physics_dt
         contacts = self.physics.contacts
         contacts.clear()
@@ -132,6 +140,8 @@ class Simulator:
         clock = time.perf_counter if self.profile else None
         for k in range(self.substeps):
             t0 = clock() if clock else 0.0
+            if k == switch:
+                target = first
             smooth_toward(self.robot, target, dt, self.cfg.robot)
             robot_xy = np.array([self.robot.x, self.robot.y])
             robot_vel = self.robot.world_velocity
@@ -197,6 +207,14 @@ class Simulator:
         if self.profile:
             self.timings["lidar"] += time.perf_counter() - t0
         return ranges
+
+    def scan_hits(self, rng: np.random.Generator | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """`scan`'s ranges and the pedestrian each beam hit first (-1: none), `Lidar.scan_hits`."""
+        t0 = time.perf_counter() if self.profile else 0.0
+        ranges, hits = self.lidar.scan_hits(self.robot.pose, self.ped_pos, rng)
+        if self.profile:
+            self.timings["lidar"] += time.perf_counter() - t0
+        return ranges, hits
 
     def pedestrian_tracks(self) -> tuple[np.ndarray, np.ndarray]:
         """Ground-truth tracks [x, y, vx, vy] in the robot frame, nearest first, plus mask."""
