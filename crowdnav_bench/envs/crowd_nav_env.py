@@ -90,14 +90,14 @@ class CrowdNavEnv(gym.Env):
       (see ``env_info()["lidar"]``), 0.1-30 m, beams without a hit read ``range_max``.
     * ``pedestrians`` (max_tracked, 4): ground-truth tracks [x, y, vx, vy] within the tracking
       radius, nearest first; velocities are world velocities rotated into the robot frame.
+      ``sim_config={"perception": {"mode": "visible"}}`` (or ``"noisy"``) reports only the
+      people the lidar sees (and, noisy, with a tracker's errors): docs/perception.md. Each
+      row's track id is then in ``env.track_ids``.
     * ``pedestrians_mask`` (max_tracked,): 1 for valid rows.
     * ``goal`` (2,): the trial goal.
     * ``path`` (path_points, 2): the next points of the global path, ``path_spacing`` apart;
       past the goal the rows repeat it. With ``global_plan=False`` it is the straight line.
     * ``velocity`` (2,): the robot's current (v, omega).
-      ``sim_config={"perception": {"mode": "visible"}}`` (or ``"noisy"``) reports only the
-      people the lidar sees (and, noisy, with a tracker's errors): docs/perception.md. Each
-      row's track id is then in ``env.track_ids``.
 
     ## Action Space
     ``Box([v_min, -omega_max], [v_max, omega_max])`` = ``[0, -2] .. [1, 2]``: commanded forward
@@ -158,6 +158,11 @@ class CrowdNavEnv(gym.Env):
       ``"rgb_array"`` or None.
     * ``info_keys``: the info entries to return (see Info), e.g. ``("outcome",)`` or ``()``;
       None (default) returns all of them. An unknown key raises ``ValueError``.
+    * ``latency``: ``"none"`` (default, lock-step), ``"fixed:S"`` or ``"measured[:SCALE]"``
+      (crowdnav_bench.envs.latency): the action given to ``step`` takes effect S seconds (the
+      wall time since the last observation x SCALE, with ``measured``) later, the previous one
+      holding meanwhile; ``step`` then runs control periods until the agent is free again and
+      returns the observation of that tick, with the reward summed over them.
 
     ## Version History
     * v0 (standard since 2026-12-21): PEDSIM's own reaction to the robot (``pedsim``: it is one
@@ -169,11 +174,6 @@ class CrowdNavEnv(gym.Env):
     * v1 (2026-12-18): contacts attributed, pedestrian-caused ones do not end the episode; the
       ``attentive`` crowd (nobody walks into the robot), the 0.3 m body radius in the wall
       force and Dijkstra's global search. The
-    * ``latency``: ``"none"`` (default, lock-step), ``"fixed:S"`` or ``"measured[:SCALE]"``
-      (crowdnav_bench.envs.latency): the action given to ``step`` takes effect S seconds (the
-      wall time since the last observation x SCALE, with ``measured``) later, the previous one
-      holding meanwhile; ``step`` then runs control periods until the agent is free again and
-      returns the observation of that tick, with the reward summed over them.
       experiment results stored before 2026-12-21 ran v1 (their run specs say
       ``env_version``; records without one are v1).
     """
@@ -199,6 +199,7 @@ class CrowdNavEnv(gym.Env):
         reward: RewardConfig | None = None,
         render_mode: str | None = None,
         info_keys: Iterable[str] | None = None,
+        latency: str | None = None,
     ):
         self.version = env_version(version)
         cfg = _sim_config(sim_config, control_period, self.version)
@@ -210,7 +211,6 @@ class CrowdNavEnv(gym.Env):
             raise ValueError(f"num_pedestrians must be an integer >= 0, got {num_pedestrians!r}")
         self.world = resolve_world(world)
         self.cfg = cfg
-        latency: str | None = None,
         self.num_pedestrians = int(num_pedestrians)
         self.global_plan = bool(global_plan)
         self.changed_map = bool(changed_map)
@@ -231,6 +231,14 @@ class CrowdNavEnv(gym.Env):
         self.trial_contacts = 0  # pedestrian-caused contacts in the current trial
         self.time_limit = 0.0
         self._prev_goal_dist = 0.0
+        # docs/perception.md: None for ground_truth, whose tracks are Simulator.pedestrian_tracks
+        self.tracker = None if cfg.perception.mode == "ground_truth" else _tracker(cfg)
+        self.track_ids = np.full(cfg.max_tracked, -1, dtype=np.int64)
+        self.latency = parse_latency(latency)
+        self.actuation = (
+            None if self.latency.kind == "none" else Actuation(cfg.substeps, cfg.physics_dt)
+        )
+        self.returned_at = 0.0  # wall clock when reset last returned (latency "measured")
 
     # ----------------------------------------------------------------- spaces
     def _build_spaces(self) -> None:
@@ -242,14 +250,6 @@ class CrowdNavEnv(gym.Env):
         self.observation_space = spaces.Dict(
             {
                 "scan": spaces.Box(0.0, cfg.lidar.range_max, (cfg.lidar.num_beams,), np.float32),
-        # docs/perception.md: None for ground_truth, whose tracks are Simulator.pedestrian_tracks
-        self.tracker = None if cfg.perception.mode == "ground_truth" else _tracker(cfg)
-        self.track_ids = np.full(cfg.max_tracked, -1, dtype=np.int64)
-        self.latency = parse_latency(latency)
-        self.actuation = (
-            None if self.latency.kind == "none" else Actuation(cfg.substeps, cfg.physics_dt)
-        )
-        self.returned_at = 0.0  # wall clock when reset last returned (latency "measured")
                 "pedestrians": spaces.Box(-ped_hi, ped_hi, dtype=np.float32),
                 "pedestrians_mask": spaces.Box(0.0, 1.0, (m,), np.float32),
                 "goal": spaces.Box(-span, span, (2,), np.float32),
@@ -310,6 +310,10 @@ class CrowdNavEnv(gym.Env):
                 self.sim.place_robot(start)
         else:
             self.sim.reset(self.np_random, start)
+        if self.tracker is not None and (not keep or start is not None):
+            self.tracker.reset(_perception_rng(self.np_random, seed, self.tracker.rng))
+        if self.actuation is not None:
+            self.actuation.reset()
         self._begin_trial(goal)
         obs, info = self._observation(), self._info(None)
         if self.latency.kind == "measured":
@@ -328,10 +332,6 @@ class CrowdNavEnv(gym.Env):
             start_xy, goal = self._sample_pair(origin)
             if start is None and not keep:
                 start = Pose(*start_xy, float(self.np_random.uniform(-math.pi, math.pi)))
-        if self.tracker is not None and (not keep or start is not None):
-            self.tracker.reset(_perception_rng(self.np_random, seed, self.tracker.rng))
-        if self.actuation is not None:
-            self.actuation.reset()
         goal = np.asarray(goal, dtype=float).reshape(-1)
         if goal.shape != (2,) or not np.all(np.isfinite(goal)):
             raise ValueError(f"reset option 'goal' must be two finite numbers, got {goal.tolist()}")
@@ -513,6 +513,22 @@ def _info_keys(keys: Iterable[str] | None) -> tuple[str, ...]:
     return INFO_KEYS if chosen == INFO_KEYS else chosen
 
 
+PERCEPTION_STREAM = 0x70657263  # "perc": the noisy tracker's stream of the episode seed
+
+
+def _tracker(cfg: SimConfig) -> Tracker:
+    return Tracker(cfg.perception, cfg.tracking_radius, cfg.max_tracked)
+
+
+def _perception_rng(np_random, seed: int | None, current):
+    """The noisy tracker's Generator: a stream of its own from the episode seed (so it leaves
+    the env's ``np_random`` alone), renewed on a seeded reset, kept otherwise."""
+    if seed is None and current is not None:
+        return None  # keep the running stream
+    entropy = np_random.bit_generator.seed_seq.entropy
+    return np.random.default_rng(np.random.SeedSequence([entropy, PERCEPTION_STREAM]))
+
+
 def _sim_config(
     sim_config: SimConfig | dict | None, control_period: float | None, version: EnvVersion
 ) -> SimConfig:
@@ -530,19 +546,3 @@ def _sim_config(
         cfg = replace_nested(cfg, control_period=float(control_period))
     cfg.substeps  # noqa: B018 - validates control_period against physics_dt early
     return cfg
-PERCEPTION_STREAM = 0x70657263  # "perc": the noisy tracker's stream of the episode seed
-
-
-def _tracker(cfg: SimConfig) -> Tracker:
-    return Tracker(cfg.perception, cfg.tracking_radius, cfg.max_tracked)
-
-
-def _perception_rng(np_random, seed: int | None, current):
-    """The noisy tracker's Generator: a stream of its own from the episode seed (so it leaves
-    the env's ``np_random`` alone), renewed on a seeded reset, kept otherwise."""
-    if seed is None and current is not None:
-        return None  # keep the running stream
-    entropy = np_random.bit_generator.seed_seq.entropy
-    return np.random.default_rng(np.random.SeedSequence([entropy, PERCEPTION_STREAM]))
-
-
