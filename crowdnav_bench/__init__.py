@@ -7,7 +7,7 @@ simulator itself loads only when an env is made.
 
 from crowdnav_bench.envs.registration import ALL_ENV_IDS, ENV_IDS, register_envs
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 __all__ = ["ALL_ENV_IDS", "ENV_IDS", "__version__"]
 
 register_envs()
