@@ -33,6 +33,7 @@ DEFAULTS: dict[str, Any] = {
     "planner_option": {},
     "sim_option": {},
     "env_version": STANDARD_VERSION,
+    "latency": "none",  # crowdnav_bench.envs.latency; kept out of lock-step run specs
 }
 RESULT_OPTIONS = tuple(DEFAULTS)  # options that decide results; fixed for a resumed sweep
 
@@ -86,6 +87,13 @@ def build_parser() -> argparse.ArgumentParser:
     add("--env-version", type=int, metavar="N",
         help=f"env version (default {STANDARD_VERSION}, the standard env; 1: the env of the "
         "results stored before 2026-12-21, the attentive crowd)")  # fmt: skip
+    add("--latency", metavar="SETTING",
+        help="compute latency: none (default, lock-step), fixed:S (each command takes effect S "
+        "s after the observation it was decided from) or measured[:SCALE] (the call's own wall "
+        "time x SCALE); docs/evaluator.md, Compute latency")  # fmt: skip
+    add("--replay-latency", metavar="RESULTS",
+        help="rerun the finished sweep in RESULTS with the latencies its trial records hold "
+        "(a measured run, bit for bit); its runs and options are taken from RESULTS")  # fmt: skip
     add("--workers", type=int, default=1, help="parallel runs (default 1)")
     add("--executor", choices=("local", "ray"), default="local")
     add("--ray-address", help="Ray cluster address (default: start Ray on this machine)")
@@ -114,7 +122,7 @@ def parse_options(args: argparse.Namespace) -> dict[str, Any]:
     if args.world is not None:
         given["world"] = _split(args.world)
     names = ("global_plan", "changed_map", "seeds", "first_seed", "goals", "time_limit",
-             "step_deadline", "env_version")  # fmt: skip
+             "step_deadline", "env_version", "latency")  # fmt: skip
     for name in names:
         if getattr(args, name) is not None:
             given[name] = getattr(args, name)
@@ -215,6 +223,7 @@ def validate(options: dict[str, Any], workers: int) -> dict[str, Any]:
     if not 1 <= workers <= 1024:
         raise UsageError(f"--workers {workers} is out of range 1..1024")
     sim_overrides(options["sim_option"])
+    options["latency"] = _latency_text(options["latency"])
     try:
         env_version(options["env_version"])
     except ValueError as exc:
@@ -276,6 +285,16 @@ def _check_available(names: list[str]) -> None:
             raise UsageError(str(exc)) from exc
 
 
+def _latency_text(value: Any) -> str:
+    """The canonical text of a ``--latency`` setting; a UsageError naming a bad one."""
+    from crowdnav_bench.envs.latency import parse_latency
+
+    try:
+        return parse_latency(value).text
+    except ValueError as exc:
+        raise UsageError(f"--latency: {exc}") from exc
+
+
 def sweep_name(options: dict[str, Any]) -> str:
     worlds = (
         "all" if len(options["world"]) == 6 else "+".join(Path(w).stem for w in options["world"])
@@ -286,7 +305,9 @@ def sweep_name(options: dict[str, Any]) -> str:
     peds = "+".join(map(str, options["peds"]))
     seeds = f"s{options['first_seed']}-{options['seeds']}"
     version = "" if options["env_version"] == STANDARD_VERSION else f"_v{options['env_version']}"
-    return f"{'+'.join(options['planner'])}_{worlds}_p{peds}_{mode}_{seeds}{version}"
+    latency = options.get("latency", "none")
+    late = "" if latency == "none" else "_lat-" + latency.replace(":", "")
+    return f"{'+'.join(options['planner'])}_{worlds}_p{peds}_{mode}_{seeds}{version}{late}"
 
 
 def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path, dict | None]:
@@ -294,6 +315,8 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path, dict | None
     from crowdnav_bench.eval.results import ResultsError, ResultsStore
 
     given = parse_options(args)
+    if args.replay_latency:
+        return _replay(args, given)
     if args.resume:
         if not args.out:
             raise UsageError("--resume needs --out, the folder of the sweep to finish")
@@ -315,6 +338,27 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path, dict | None
         return options, Path(args.out), stored
     options = validate({**DEFAULTS, **given}, args.workers)
     return options, Path(args.out or Path("results") / sweep_name(options)), None
+
+
+def _replay(args: argparse.Namespace, given: dict[str, Any]):
+    """`resolve` for ``--replay-latency RESULTS``: that sweep's options and runs, a new --out."""
+    from crowdnav_bench.eval.latency import replay_specs
+    from crowdnav_bench.eval.results import ResultsError
+
+    if args.resume:
+        raise UsageError("--replay-latency starts a sweep; drop it to --resume one (the sweep in "
+                         "--out already holds the latencies it replays)")  # fmt: skip
+    if given:
+        flag = "--" + next(iter(given)).replace("_", "-")
+        raise UsageError(f"--replay-latency takes its runs from {args.replay_latency}; drop {flag}")
+    try:
+        _, stored = replay_specs(args.replay_latency)
+    except ResultsError as exc:
+        raise UsageError(str(exc)) from exc
+    options = {**DEFAULTS, **stored, "replay_latency": str(args.replay_latency)}
+    _check_available(options["planner"])
+    name = f"{Path(args.replay_latency).resolve().name}_replay"
+    return options, Path(args.out or Path("results") / name), None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -374,6 +418,12 @@ def _run(args, options: dict[str, Any], out: Path, stored: dict | None) -> int:
     if stored is not None:
         specs = [RunSpec.from_dict(s) for s in stored["runs"]]
         sweep = stored
+    elif options.get("replay_latency"):
+        from crowdnav_bench.eval.latency import replay_specs
+
+        specs = replay_specs(options["replay_latency"])[0]
+        sweep = {"versions": versions(), "command": command_line(), "options": options,
+                 "runs": [s.to_dict() for s in specs]}  # fmt: skip
     else:
         seeds = range(options["first_seed"], options["first_seed"] + options["seeds"])
         specs = [
@@ -386,7 +436,7 @@ def _run(args, options: dict[str, Any], out: Path, stored: dict | None) -> int:
                 step_deadline=options["step_deadline"] or None,
                 planner_settings=planner_settings(options, planner),
                 sim_overrides=sim_overrides(options["sim_option"]),
-                env_version=options["env_version"],
+                env_version=options["env_version"], latency=options["latency"],
             )
         ]  # fmt: skip
         sweep = {"versions": versions(), "command": command_line(), "options": options,

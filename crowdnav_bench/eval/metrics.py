@@ -41,10 +41,12 @@ class TrialMeter:
         self.steps = 0
 
     def step(
-        self, pose: np.ndarray, min_gap: float, compute_s: float, contacts: Sequence[dict] = ()
-    ) -> None:
+        self, pose: np.ndarray, min_gap: float, compute_s: float | None,
+        contacts: Sequence[dict] = (),
+    ) -> None:  # fmt: skip
         """One control step: the pose after it, the smallest gap to a pedestrian, the planner's
-        wall time, and the contacts that began in it (``info["contacts"]``)."""
+        wall time (None: a step the planner was not called in, busy under a latency), and the
+        contacts that began in it (``info["contacts"]``)."""
         self.contacts.extend(contacts)
         self.path_length += math.hypot(pose[0] - self.prev[0], pose[1] - self.prev[1])
         self.rotation += abs(math.remainder(pose[2] - self.prev[2], 2 * math.pi))
@@ -52,7 +54,8 @@ class TrialMeter:
         self.min_gap = min(self.min_gap, float(min_gap))
         if min_gap < PERSONAL_SPACE:
             self.personal_time += self.dt
-        self.compute_us.append(round(compute_s * 1e6))
+        if compute_s is not None:
+            self.compute_us.append(round(compute_s * 1e6))
         self.steps += 1
 
     def path_irregularity(self) -> float | None:

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from crowdnav_bench.eval.latency import LatencyPlan
 from crowdnav_bench.eval.metrics import TrialMeter, run_summary
 from crowdnav_bench.eval.platform import fingerprint
 from crowdnav_bench.eval.social_metrics import SocialMeter
@@ -104,7 +105,7 @@ def trial_seed(run_seed: int, trial: int) -> int:
 def make_env(spec: RunSpec, control_period: float):
     from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 
-    return CrowdNavEnv(
+    env = CrowdNavEnv(
         world=spec.world,
         num_pedestrians=spec.peds,
         global_plan=spec.global_plan,
@@ -114,7 +115,11 @@ def make_env(spec: RunSpec, control_period: float):
         version=spec.env_version,
         goal_tolerance=spec.goal_tolerance,
         time_limit=spec.time_limit,
+        latency=spec.latency,
     )
+    if env.actuation is not None:  # where each trial's latencies come from (eval/latency.py)
+        env.latency_plan = LatencyPlan.of(spec)
+    return env
 
 
 def iter_run(spec: RunSpec, planner=None, recorder=None) -> Iterator[dict[str, Any]]:
@@ -192,7 +197,7 @@ def wait_until_clear(env, spot: tuple[float, float, float]) -> float:
         people = env.sim.ped_pos
         if not len(people) or np.hypot(*(people - spot[:2]).T).min() > reach:
             break
-        env.step((0.0, 0.0))
+        env.step((0.0, 0.0)) if env.actuation is None else env.tick()  # held at (0, 0)
         waited += dt
     return waited
 
@@ -202,16 +207,25 @@ def run_trial(
 ) -> dict[str, Any]:
     social = SocialMeter.for_env(env, info["pose"])
     meter = TrialMeter(info["pose"], env.goal, env.cfg.control_period, social)
-    record = _run_trial(env, planner, obs, meter, seed, step_deadline, recorder)
+    late = None
+    if env.actuation is not None:  # a compute latency: the trial's latencies, stored with it
+        plan = getattr(env, "latency_plan", None) or LatencyPlan(env.latency)
+        env.latency_plan, late = plan, plan.next_trial()
+    record = _run_trial(env, planner, obs, meter, seed, step_deadline, recorder, late)
     record["time_limit"] = float(env.time_limit)
+    if late is not None:
+        record["latency_us"] = late.finish()
     return record
 
 
-def _run_trial(env, planner, obs, meter: TrialMeter, seed, step_deadline, recorder=None):
+def _run_trial(env, planner, obs, meter: TrialMeter, seed, step_deadline, recorder=None,
+               late=None):  # fmt: skip
     try:
         _call(planner.reset, {**env.env_info(), "seed": seed}, "reset", step_deadline)
     except (Exception, DeadlineExceeded) as exc:  # noqa: BLE001 - fails its trial, not the run
         return meter.record("planner_error", 0.0, _failure(exc, "reset"))
+    if late is not None:
+        return _run_late(env, planner, obs, meter, step_deadline, recorder, late)
     while True:
         t0 = time.perf_counter()
         try:
@@ -221,6 +235,30 @@ def _run_trial(env, planner, obs, meter: TrialMeter, seed, step_deadline, record
         except (Exception, DeadlineExceeded) as exc:  # noqa: BLE001
             return meter.record("planner_error", env.trial_time, _failure(exc, "act"))
         obs, _, terminated, truncated, info = env.step(command)
+        meter.step(info["pose"], info["min_pedestrian_distance"], elapsed, info["contacts"])
+        meter.social.step_env(env)
+        if recorder is not None:
+            recorder.log_step(env, obs, info, getattr(planner, "debug", None), elapsed)
+        if terminated or truncated:
+            return meter.record(info["outcome"], info["trial_time"], None)
+
+
+def _run_late(env, planner, obs, meter: TrialMeter, step_deadline, recorder, late):
+    """`_run_trial`'s loop under a compute latency (crowdnav_bench.envs.latency): the planner
+    is called at the control ticks it is free, its command takes effect ``late.next(wall)``
+    microseconds later, and the command in force holds meanwhile."""
+    while True:
+        elapsed = None
+        if env.actuation.free:
+            t0 = time.perf_counter()
+            try:
+                action = _call(planner.act, obs, "act", step_deadline)
+                elapsed = time.perf_counter() - t0
+                command = _valid_command(action)
+            except (Exception, DeadlineExceeded) as exc:  # noqa: BLE001
+                return meter.record("planner_error", env.trial_time, _failure(exc, "act"))
+            env.decide(command, late.next(elapsed))
+        obs, _, terminated, truncated, info = env.tick()
         meter.step(info["pose"], info["min_pedestrian_distance"], elapsed, info["contacts"])
         meter.social.step_env(env)
         if recorder is not None:
@@ -298,9 +336,17 @@ def run_record(spec: RunSpec, env, planner, trials: list, wall: float) -> dict[s
             },  # fmt: skip
             "env": {"version": env.version.number, "id": gym_id(spec.world, env.version.number)},
             "world_source": str(env.world.source),
+            **_latency_config(env),
         },
         "platform": fingerprint(),
     }
+
+
+def _latency_config(env) -> dict[str, Any]:
+    """A latency run's record says its setting, the trials replayed and whether it repeats;
+    a lock-step run's record stays as it was."""
+    plan = getattr(env, "latency_plan", None)
+    return {} if env.actuation is None or plan is None else {"latency": plan.provenance()}
 
 
 def _jsonable(value):

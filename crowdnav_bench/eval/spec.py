@@ -39,6 +39,10 @@ class RunSpec:
     planner_settings: str = "{}"
     sim_overrides: str = "{}"  # JSON of SimConfig overrides (tests use small ones)
     env_version: int = STANDARD_VERSION  # crowdnav_bench.envs.versions
+    # compute latency (crowdnav_bench.envs.latency): none (lock-step), fixed:S, measured[:SCALE]
+    latency: str = "none"
+    # JSON {trial: [latency_us, ...]}: latencies replayed from stored records (eval/latency.py)
+    replay_latency: str = ""
     extra: tuple[tuple[str, Any], ...] = field(default=())
 
     @property
@@ -64,6 +68,11 @@ class RunSpec:
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d.pop("extra")
+        # At their defaults the latency fields stay out, so lock-step specs read as before.
+        if d["latency"] == "none":
+            d.pop("latency")
+        if not d["replay_latency"]:
+            d.pop("replay_latency")
         return d
 
     @classmethod
@@ -97,6 +106,7 @@ def expand_sweep(
     goal_tolerance: float = DEFAULT_GOAL_TOLERANCE,
     step_deadline: float | None = DEFAULT_STEP_DEADLINE,
     env_version: int = STANDARD_VERSION,
+    latency: str = "none",
 ) -> list[RunSpec]:
     """Every run of a sweep in a fixed order (planner, world, crowd size, seed)."""
     settings = canonical_json(dict(planner_settings or {}))
@@ -116,6 +126,7 @@ def expand_sweep(
             planner_settings=settings,
             sim_overrides=sim,
             env_version=env_version,
+            latency=latency,
         )  # fmt: skip
         for p, w, n, s in itertools.product(planners, worlds, peds, seeds)
     ]

@@ -13,10 +13,12 @@ from __future__ import annotations
 import json
 import sys
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
+from crowdnav_bench.envs.latency import parse_latency
 from crowdnav_bench.eval import executors
+from crowdnav_bench.eval.latency import replay_of
 from crowdnav_bench.eval.platform import differences, fingerprint
 from crowdnav_bench.eval.results import ResultsError, ResultsStore, Stored
 from crowdnav_bench.eval.spec import RunSpec
@@ -84,7 +86,7 @@ def run_sweep(
     if stored.repaired_tail:
         outcome.notes.append(f"dropped a trial record cut off mid-write in {store.trials_path}")
     runs = dict(stored.runs)
-    pending = [s for s in specs if s.run_id not in runs]
+    pending = [_replaying(s, stored.trials.get(s.run_id)) for s in specs if s.run_id not in runs]
     todo = sum(s.goals - len(stored.trials.get(s.run_id, {})) for s in pending)
     bar = _progress(todo, len(specs) - len(pending), len(specs), progress)
     broken: set[str] = set()
@@ -118,6 +120,14 @@ def run_sweep(
         bar.close()
     outcome.summary = store.write_summary(sweep, specs, runs)
     return outcome
+
+
+def _replaying(spec: RunSpec, trials: Mapping[int, Mapping[str, Any]] | None) -> RunSpec:
+    """A ``measured``-latency run cut off mid-way cannot repeat its stored trials by itself
+    (wall-clock latencies): it reruns them with their recorded latencies, then measures on."""
+    if not trials or spec.replay_latency or parse_latency(spec.latency).repeatable:
+        return spec
+    return replace(spec, replay_latency=replay_of(trials))
 
 
 def _reproduces(stored: Mapping[str, Any], fresh: Mapping[str, Any]) -> bool:
