@@ -46,6 +46,7 @@ class Variant:
     planner: str
     settings: Mapping[str, Any] = field(default_factory=dict)
     sim: Mapping[str, Any] = field(default_factory=dict)  # simulator overrides (RunSpec)
+    latency: str = "none"  # compute latency (RunSpec.latency): none, fixed:S, measured[:SCALE]
 
     @property
     def slug(self) -> str:
@@ -72,7 +73,7 @@ class Grid:
                 [variant.planner], self.worlds, self.peds, seeds,
                 global_plan=global_plan, changed_map=changed_map, goals=self.goals,
                 planner_settings=variant.settings, sim_overrides=variant.sim,
-                env_version=self.env_version,
+                env_version=self.env_version, latency=variant.latency,
             )  # fmt: skip
         return specs
 
