@@ -235,15 +235,17 @@ class Figure:
         return text + self.mark
 
 
-def compare(a: Results | None, b: Results, cell: tuple[str, int, str], name: str) -> dict:
+def compare(a: Results | None, b: Results, cell: tuple[str, int, str], name: str, vary=()) -> dict:
     """Cells for a against b on one cell's seeds: both success rates' paired differences and
-    verdicts (for a). With ``a`` None the same cells, blank (a table's reference row)."""
+    verdicts (for a). With ``a`` None the same cells, blank (a table's reference row). ``vary``:
+    the spec fields a and b may differ in (`paired_comparison`)."""
     row: dict[str, Any] = {}
     for metric, rule in (("success_rate", "own"), ("paper_success_rate", "paper")):
         if a is None:
             row[f"{rule} Δ {name}"], row[f"{rule} {name}"] = Figure(None), "–"
             continue
-        got = paired_comparison(a.runs(*cell), b.runs(*cell), a.trials, b.trials, metric=metric)
+        got = paired_comparison(a.runs(*cell), b.runs(*cell), a.trials, b.trials, metric=metric,
+                                vary=vary)  # fmt: skip
         row[f"{rule} Δ {name}"] = Figure.difference(got)
         row[f"{rule} {name}"] = got["verdict"]
     return row

@@ -47,7 +47,7 @@ RATES = {
 }
 # Spec fields two runs must share to be a pair (everything that shapes the task, not the planner).
 PAIRED_FIELDS = ("world", "peds", "global_plan", "changed_map", "goals", "goal_tolerance",
-                 "time_limit", "sim_overrides", "env_version")  # fmt: skip
+                 "time_limit", "sim_overrides", "env_version", "latency")  # fmt: skip
 
 
 # ----------------------------------------------------------------------------- intervals
@@ -210,7 +210,7 @@ def _by_seed(runs: Sequence[Mapping[str, Any]], side: str) -> dict[int, Mapping[
     return seeds
 
 
-def _check_pairing(a: dict[int, Mapping], b: dict[int, Mapping]) -> list[int]:
+def _check_pairing(a: dict[int, Mapping], b: dict[int, Mapping], vary=()) -> list[int]:
     if set(a) != set(b):
         raise ValueError(
             f"paired_comparison: seed sets differ: a has {sorted(a)}, b has {sorted(b)}"
@@ -219,7 +219,7 @@ def _check_pairing(a: dict[int, Mapping], b: dict[int, Mapping]) -> list[int]:
         raise ValueError("paired_comparison: no runs")
     for seed in sorted(a):
         sa, sb = a[seed]["spec"], b[seed]["spec"]
-        for key in PAIRED_FIELDS:
+        for key in (k for k in PAIRED_FIELDS if k not in vary):
             va, vb = _spec_field(sa, key), _spec_field(sb, key)
             if va != vb:
                 raise ValueError(f"paired_comparison: seed {seed}: spec field {key} differs: "
@@ -233,6 +233,8 @@ def _check_pairing(a: dict[int, Mapping], b: dict[int, Mapping]) -> list[int]:
 def _spec_field(spec: Mapping[str, Any], key: str) -> Any:
     if key == "env_version":  # specs stored before they carried one ran the same env
         return spec.get(key, UNRECORDED_VERSION)
+    if key == "latency":  # lock-step specs leave it out
+        return spec.get(key, "none")
     return spec.get(key)
 
 
@@ -281,12 +283,15 @@ def paired_comparison(
     metric: str = "success_rate",
     higher_is_better: bool = True,
     level: float = LEVEL,
+    vary: Sequence[str] = (),
 ) -> dict[str, Any]:
     """Planner a minus planner b on the same seeds (same crowds), with a verdict for a.
 
     ``runs_*``: run records (``spec``, ``run_id``, ``metrics``), one per seed; the seed sets, the
     trial counts and the task (`PAIRED_FIELDS` of the spec) must match, or ValueError says
-    where. ``trials_*``: run_id -> {trial index: trial record}, as `ResultsStore.load` returns.
+    where; ``vary`` names the fields that may differ, where the comparison is of one planner
+    under two conditions (``("sim_overrides", "latency")``: experiments/robustness.py).
+    ``trials_*``: run_id -> {trial index: trial record}, as `ResultsStore.load` returns.
 
     For a rate (`RATES`) the difference is pooled over all trials, and its interval is the hull
     of two 95 % intervals:
@@ -307,7 +312,7 @@ def paired_comparison(
     ``higher_is_better=False`` turns the verdict round for figures where less is better.
     """
     a, b = _by_seed(runs_a, "a"), _by_seed(runs_b, "b")
-    seeds = _check_pairing(a, b)
+    seeds = _check_pairing(a, b, vary)
     idx = _resamples(len(seeds)) if len(seeds) > 1 else None
     out: dict[str, Any] = {"metric": metric, "seeds": seeds, "mcnemar": None, "bootstrap": None}
     if metric in RATES:

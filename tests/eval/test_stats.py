@@ -225,3 +225,21 @@ def test_runs_of_different_env_versions_are_no_pair():
     for r in b:
         r["spec"]["env_version"] = 1
     assert stats.paired_comparison(a, b, ta, tb)["verdict"] == "level"
+
+
+def test_runs_of_different_latencies_pair_only_when_the_latency_is_what_is_compared():
+    a, ta = planner_runs("a", [10, 11])
+    b, tb = planner_runs("b", [14, 15])
+    for r in b:
+        r["spec"]["latency"] = "fixed:0.3"  # a's specs carry none: lock-step
+    with pytest.raises(ValueError, match="spec field latency differs: 'none' vs 'fixed:0.3'"):
+        stats.paired_comparison(a, b, ta, tb)
+    got = stats.paired_comparison(b, a, tb, ta, vary=("latency",))
+    assert got["difference"] == pytest.approx(8 / 40)
+    for r in a:
+        r["spec"]["latency"] = "none"  # written out or left out: the same lock-step run
+    with pytest.raises(ValueError, match="latency differs"):
+        stats.paired_comparison(a, b, ta, tb)
+    for r in b:
+        r["spec"]["latency"] = "none"
+    assert stats.paired_comparison(a, b, ta, tb)["difference"] == pytest.approx(-8 / 40)
