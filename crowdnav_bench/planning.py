@@ -103,6 +103,7 @@ def register_planner(
     ``requires`` names the top-level modules beyond the core dependencies that the factory
     imports (``("torch",)``); a planner whose module is missing is listed as unavailable.
 
+    A name may not hold ``@``: ``NAME@TAG`` names a variant of NAME in a sweep.
     Registering a second, different factory under a taken name raises `PlannerRegistryError`.
     Registering the same factory again (a module imported once by discovery and once by an
     entry point) is a no-op, judged by its ``module:qualname`` so a re-imported module counts
@@ -110,6 +111,8 @@ def register_planner(
     """
     if not isinstance(name, str) or not name or name != name.strip():
         raise PlannerRegistryError(f"planner name must be a non-empty string, got {name!r}")
+    if "@" in name:  # NAME@TAG names a variant of NAME in a sweep (crowdnav-eval --planner)
+        raise PlannerRegistryError(f"planner name {name!r} may not hold '@' (it marks a variant)")
 
     def add(f: PlannerFactory) -> PlannerFactory:
         if not callable(f):

@@ -29,6 +29,11 @@ from crowdnav_bench.world.loader import load_world
 from crowdnav_bench.world.schema import Pose, World
 
 PED_SPEED_BOUND = 5.0  # m/s; observed velocities are clipped to this (contacts can exceed v0)
+# m; the bound of the goal and path entries of the observation space, the same in every world so
+# that a policy trained in one world loads with another's env (SB3 compares the spaces). A world
+# file spans at most MAX_EXTENT_SIDE (200 m) a side, so its diagonal + 1 m (about 284 m), the
+# clip the values get, stays inside it.
+OBS_DISTANCE_BOUND = 300.0
 
 # The entries of the info of `CrowdNavEnv.step` and `reset`, in the order `_info` builds them.
 INFO_KEYS: tuple[str, ...] = (
@@ -97,6 +102,9 @@ class CrowdNavEnv(gym.Env):
     * ``goal`` (2,): the trial goal.
     * ``path`` (path_points, 2): the next points of the global path, ``path_spacing`` apart;
       past the goal the rows repeat it. With ``global_plan=False`` it is the straight line.
+      The goal and path boxes are ``±OBS_DISTANCE_BOUND`` (300 m) in every world, so the spaces
+      (and a policy trained on them) are the same in every world; their values are clipped to
+      the world's diagonal + 1 m, which only a goal given outside the world reaches.
     * ``velocity`` (2,): the robot's current (v, omega).
 
     ## Action Space
@@ -243,7 +251,10 @@ class CrowdNavEnv(gym.Env):
     # ----------------------------------------------------------------- spaces
     def _build_spaces(self) -> None:
         cfg, e = self.cfg, self.world.extent
-        span = float(math.hypot(e.width, e.height)) + 1.0
+        # Goal and path are clipped to the world's diagonal + 1 m, which no point of the world
+        # exceeds (only a goal given outside it is cut), and never past the bound of the space.
+        span = min(float(math.hypot(e.width, e.height)) + 1.0, OBS_DISTANCE_BOUND)
+        bound = OBS_DISTANCE_BOUND
         m, r = cfg.max_tracked, cfg.tracking_radius
         ped_hi = np.tile(np.array([r, r, PED_SPEED_BOUND, PED_SPEED_BOUND], np.float32), (m, 1))
         rob = cfg.robot
@@ -252,8 +263,8 @@ class CrowdNavEnv(gym.Env):
                 "scan": spaces.Box(0.0, cfg.lidar.range_max, (cfg.lidar.num_beams,), np.float32),
                 "pedestrians": spaces.Box(-ped_hi, ped_hi, dtype=np.float32),
                 "pedestrians_mask": spaces.Box(0.0, 1.0, (m,), np.float32),
-                "goal": spaces.Box(-span, span, (2,), np.float32),
-                "path": spaces.Box(-span, span, (self.path_points, 2), np.float32),
+                "goal": spaces.Box(-bound, bound, (2,), np.float32),
+                "path": spaces.Box(-bound, bound, (self.path_points, 2), np.float32),
                 "velocity": spaces.Box(
                     np.array([rob.v_min, -rob.omega_max], np.float32),
                     np.array([rob.v_max, rob.omega_max], np.float32),

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from crowdnav_bench.envs.versions import STANDARD_VERSION, UNRECORDED_VERSION, env_version
-from crowdnav_bench.eval.spec import DEFAULT_STEP_DEADLINE
+from crowdnav_bench.eval.spec import DEFAULT_STEP_DEADLINE, planner_label_problem, split_planner
 
 MAX_PEDS = 400  # far above the paper's 55; more cannot be spawned apart in any built-in world
 MAX_SEEDS = 10_000
@@ -57,7 +57,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="crowdnav-eval", description=__doc__.splitlines()[0])
     add = p.add_argument
     add("--planner", action="append", help="planner name(s), comma-separated or repeated "
-        "(default dwa); --list-planners shows them")  # fmt: skip
+        "(default dwa); --list-planners shows them. NAME@TAG is a variant of NAME, a run "
+        "of its own with its own --planner-option NAME@TAG.KEY=VALUE, e.g. "
+        "priest,priest@2it")  # fmt: skip
     add("--peds", action="append", help="crowd size(s), e.g. 35,55 (default 35)")
     add(
         "--world",
@@ -80,7 +82,8 @@ def build_parser() -> argparse.ArgumentParser:
         f"(default {DEFAULT_STEP_DEADLINE:g}; 0: no limit)")  # fmt: skip
     add("--planner-option", action="append", metavar="[PLANNER.]KEY=VALUE",
         help="planner setting (JSON value), repeatable; KEY=VALUE applies to every planner, "
-        "PLANNER.KEY=VALUE to that one, e.g. priest.iterations=2")  # fmt: skip
+        "PLANNER.KEY=VALUE to that one (a variant NAME@TAG is its own PLANNER), e.g. "
+        "priest.iterations=2 or priest@2it.iterations=2")  # fmt: skip
     add("--sim-option", action="append", metavar="KEY=VALUE",
         help="simulator setting (JSON value), dotted path into SimConfig, repeatable, e.g. "
         "crowd.robot_reaction=pedsim or crowd.radius=0.25")  # fmt: skip
@@ -172,7 +175,8 @@ def _nest(parents: list[str], leaf: str, value: Any) -> dict[str, Any]:
 
 def planner_settings(options: dict[str, Any], planner: str) -> dict[str, Any]:
     """One planner's settings from ``--planner-option``: ``KEY=VALUE`` for every planner,
-    ``PLANNER.KEY=VALUE`` for that one (it wins over a bare KEY)."""
+    ``PLANNER.KEY=VALUE`` for that one (it wins over a bare KEY). A variant ``NAME@TAG`` is a
+    PLANNER of its own: ``NAME@TAG.KEY`` sets it, ``NAME.KEY`` does not."""
     bare = {k: v for k, v in options["planner_option"].items() if "." not in k}
     prefix = f"{planner}."
     own = {
@@ -207,6 +211,10 @@ def validate(options: dict[str, Any], workers: int) -> dict[str, Any]:
             if value in seen:  # the same runs twice: one record each would be stored twice
                 raise UsageError(f"--{name} gives {value!r} twice")
             seen.add(value)
+    for label in options["planner"]:
+        problem = planner_label_problem(label)
+        if problem is not None:
+            raise UsageError(f"--planner {problem}")
     for n in options["peds"]:
         if not 0 <= n <= MAX_PEDS:
             raise UsageError(f"--peds {n} is out of range 0..{MAX_PEDS}")
@@ -266,7 +274,7 @@ def _check_planner(name: str, settings: dict[str, Any]) -> None:
     from crowdnav_bench.planning import PlannerRegistryError, make_planner
 
     try:
-        make_planner(name, **settings)
+        make_planner(split_planner(name)[0], **settings)
     except PlannerRegistryError as exc:
         raise UsageError(str(exc)) from exc
     except (TypeError, ValueError) as exc:
@@ -280,7 +288,7 @@ def _check_available(names: list[str]) -> None:
 
     for name in names:
         try:
-            check_available(name)
+            check_available(split_planner(name)[0])
         except PlannerRegistryError as exc:
             raise UsageError(str(exc)) from exc
 

@@ -1,13 +1,14 @@
 """Two result folders, paired seed by seed: which planner is ahead, at 95 %.
 
-    python -m crowdnav_bench.eval.compare OUT_A OUT_B [--metric spl,avg_time ...]
+    crowdnav-compare OUT_A OUT_B [--metric spl,avg_time ...]
 
-Each folder is a `crowdnav-eval --out` folder. Every cell (world, pedestrians, mode) finished
-in both is compared with `crowdnav_bench.eval.stats.paired_comparison` (A minus B, verdicts for
-A) on both success rates, or on the run-level metrics named by ``--metric`` (`DIRECTION` lists
-them; the verdict of a metric where less is better is turned round, so "ahead" always means A
-is better). A cell whose seeds differ between the folders is refused, naming them; a cell in
-only one folder is listed and skipped. Exit status 2 on unusable input.
+(the same as ``python -m crowdnav_bench.eval.compare``). Each folder is a `crowdnav-eval --out`
+folder. Every cell (world, pedestrians, mode) finished in both is compared with
+`crowdnav_bench.eval.stats.paired_comparison` (A minus B, verdicts for A) on both success rates,
+or on the run-level metrics named by ``--metric`` (`DIRECTION` lists them; the verdict of a
+metric where less is better is turned round, so "ahead" always means A is better). A cell whose
+seeds differ between the folders is refused, naming them; a cell in only one folder is listed
+and skipped. Exit status 2 on unusable input.
 """
 
 from __future__ import annotations
@@ -99,7 +100,7 @@ def _part(name: str, got: dict, rate: bool) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="crowdnav_bench.eval.compare", description=__doc__)
+    parser = argparse.ArgumentParser(prog="crowdnav-compare", description=__doc__)
     parser.add_argument("out_a", metavar="OUT_A")
     parser.add_argument("out_b", metavar="OUT_B")
     parser.add_argument("--metric", action="append", metavar="NAME",
@@ -110,7 +111,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         print("\n".join(compare(args.out_a, args.out_b, metrics)))
     except ResultsError as exc:
-        print(f"compare: error: {exc}", file=sys.stderr)
+        print(f"crowdnav-compare: error: {exc}", file=sys.stderr)
         return 2
     return 0
 

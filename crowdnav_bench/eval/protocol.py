@@ -131,7 +131,7 @@ def iter_run(spec: RunSpec, planner=None, recorder=None) -> Iterator[dict[str, A
     if planner is None:
         from crowdnav_bench.planning import make_planner
 
-        planner = make_planner(spec.planner, **spec.settings())
+        planner = make_planner(spec.base_planner, **spec.settings())
     with single_thread():
         env = make_env(spec, float(planner.control_period))
         route = env.world.route
@@ -320,6 +320,13 @@ def run_record(spec: RunSpec, env, planner, trials: list, wall: float) -> dict[s
 
     summary = run_summary(trials)
     settings = planner.settings() if hasattr(planner, "settings") else spec.settings()
+    described = {
+        "name": planner.name,
+        "settings": _jsonable(settings),
+        "weights": dict(getattr(planner, "weight_files", {})),
+    }
+    if spec.variant is not None:  # a plain name's record stays as it was
+        described["variant"] = spec.variant
     return {
         "type": "run",
         "run_id": spec.run_id,
@@ -329,11 +336,7 @@ def run_record(spec: RunSpec, env, planner, trials: list, wall: float) -> dict[s
         "config": {
             "sim": config_to_dict(env.cfg),
             "env_info": env.env_info(),
-            "planner": {
-                "name": planner.name,
-                "settings": _jsonable(settings),
-                "weights": dict(getattr(planner, "weight_files", {})),
-            },  # fmt: skip
+            "planner": described,
             "env": {"version": env.version.number, "id": gym_id(spec.world, env.version.number)},
             "world_source": str(env.world.source),
             **_latency_config(env),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import re
 from collections.abc import Iterable, Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -16,6 +17,31 @@ DEFAULT_GOAL_TOLERANCE = 0.5  # m, the paper's success radius
 # any planner's real cost (milliseconds), so only a hung planner meets it, and long enough for
 # a first call that loads weights or compiles code.
 DEFAULT_STEP_DEADLINE = 10.0
+# A run's planner is a registered name, or a variant of one: ``NAME@TAG`` (``priest@2it``) makes
+# the planner NAME with the variant's own settings and is a run, a results row, of its own.
+VARIANT_SEP = "@"
+VARIANT_TAG = re.compile(r"[A-Za-z0-9_-]{1,40}")
+
+
+def split_planner(label: str) -> tuple[str, str | None]:
+    """``"priest@2it"`` -> ``("priest", "2it")``; a plain name -> ``(name, None)``."""
+    base, sep, tag = label.partition(VARIANT_SEP)
+    return (base, tag) if sep else (label, None)
+
+
+def planner_label_problem(label: str) -> str | None:
+    """Why ``label`` is no planner name or ``NAME@TAG`` variant of one (None if it is)."""
+    base, tag = split_planner(label)
+    if not base:
+        return f"{label!r} has no planner name before {VARIANT_SEP!r}"
+    if tag is not None and not VARIANT_TAG.fullmatch(tag):
+        if not tag:
+            return f"{label!r}: the variant tag after {VARIANT_SEP!r} is empty"
+        return (
+            f"{label!r}: the variant tag after {VARIANT_SEP!r} may hold only letters, digits, "
+            f"'_' and '-' (1 to 40 of them), got {tag!r}"
+        )
+    return None
 
 
 @dataclass(frozen=True)
@@ -44,6 +70,16 @@ class RunSpec:
     # JSON {trial: [latency_us, ...]}: latencies replayed from stored records (eval/latency.py)
     replay_latency: str = ""
     extra: tuple[tuple[str, Any], ...] = field(default=())
+
+    @property
+    def base_planner(self) -> str:
+        """The registered planner the run makes: `planner` without its variant tag."""
+        return split_planner(self.planner)[0]
+
+    @property
+    def variant(self) -> str | None:
+        """The variant tag of `planner` (``2it`` of ``priest@2it``), None for a plain name."""
+        return split_planner(self.planner)[1]
 
     @property
     def mode(self) -> str:

@@ -5,7 +5,9 @@ after a failure the robot restarts at the goal it missed) and makes the `Recorde
 the order the evaluator makes them, which is what ``crowdnav-eval --record`` produces for a
 full run. It records nothing the evaluator would report: use ``crowdnav-eval`` for numbers.
 
-    python -m crowdnav_bench.recorder.drive --planner priest --peds 20 --goals 2 runs/demo.rrd
+    crowdnav-drive --planner priest --peds 20 --goals 2 runs/demo.rrd
+
+(the same as ``python -m crowdnav_bench.recorder.drive``).
 """
 
 from __future__ import annotations
@@ -76,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
     from crowdnav_bench.planning import make_planner
 
-    p = argparse.ArgumentParser(prog="python -m crowdnav_bench.recorder.drive")
+    p = argparse.ArgumentParser(prog="crowdnav-drive", description=__doc__.splitlines()[0])
     p.add_argument("out", help="recording file (.rrd)")
     p.add_argument("--planner", default="dwa")
     p.add_argument("--world", default="lobby")

@@ -23,7 +23,9 @@ What PEDSIM files lack is filled in with documented defaults, each overridable b
 * route: the robot agent's own waypoints, then every other waypoint, in file order, keeping those
   clear of walls and obstacles by the robot radius, reachable from the robot start and at least
   `MIN_LEG` from the goal before (at least 2 are needed);
-* robot_start: the type-2 agent's position, yaw 0.
+* robot_start: the type-2 agent's position, yaw 0; in a scenario without one (the robot comes
+  from Gazebo), the first ``<waypoint>`` in file order that stands `START_CLEARANCE` clear of
+  walls and obstacles and from which the route has its 2 goals, yaw 0.
 """
 
 from __future__ import annotations
@@ -53,6 +55,9 @@ ROBOT_TYPE = 2
 QUEUE_WAIT = 1.0  # s per person served: the mean of pedsim_ros' Gamma(2, 0.5 s) service time
 ATTRACTION_DWELL = 30.0  # s: pedsim_ros ends shopping at 0.03 per second, a mean of ~33 s
 SHARE_PER_STRENGTH = 0.1  # share of passers-by who pause, per unit of attraction strength
+# m from a default start (no robot agent in the file) to the nearest wall or obstacle: the
+# clearance of the starts and goals the env draws itself (FreeSpace, clearance 0.5)
+START_CLEARANCE = 0.5
 
 
 def import_pedsim(
@@ -85,10 +90,20 @@ def import_pedsim(
     sc = read_scenario(path, scale, default_radius)
     robots = [a for a in sc.agents if a["type"] == ROBOT_TYPE]
     peds = [a for a in sc.agents if a["type"] != ROBOT_TYPE]
-    if robot_start is None:
-        if not robots:
-            raise WorldFileError(source, "scenario", "no robot agent (type 2) and no robot_start")
+    starts = None  # waypoints the default start may be, when neither file nor caller gives one
+    if robot_start is None and robots:
         robot_start = (robots[0]["x"], robots[0]["y"], 0.0)
+    elif robot_start is None:
+        starts = [k for k, w in sc.waypoints.items() if not w["queue"]]
+        if not starts:
+            raise WorldFileError(
+                source,
+                "scenario",
+                "no robot agent (type 2), no robot_start and no <waypoint> to start from",
+            )
+        # Provisional: the extent and free regions below hold every waypoint whichever it is.
+        first = sc.waypoints[starts[0]]
+        robot_start = (first["x"], first["y"], 0.0)
     segs = sc.segments
     walls = _join(segs) if join_walls else [[s[:2], s[2:]] for s in segs]
     doc: dict[str, Any] = {
@@ -121,8 +136,10 @@ def import_pedsim(
     if free_regions is None:
         free_regions = [_bounds(sc, robot_start, shapes_only=True)]
     doc["free_regions"] = [{"x": [r[0], r[1]], "y": [r[2], r[3]]} for r in free_regions]
-    if route is None:
-        order = [w for a in robots for w in a["route"]] + list(sc.waypoints)
+    order = [w for a in robots for w in a["route"]] + list(sc.waypoints)
+    if starts is not None:
+        doc["robot_start"], route = _default_start(doc, sc, starts, order, route, source)
+    elif route is None:
         route = _default_route(doc, sc, order, source)
     doc["route"] = [list(p) for p in route]
     return parse_world(doc, source=f"{source} (imported)")
@@ -200,8 +217,8 @@ def _extent(sc: Scenario, start: tuple) -> dict:
     }
 
 
-def _default_route(doc: dict, sc: Scenario, order: list[str], source: str) -> list[Point]:
-    """Waypoint positions, in `order`, that a robot could stand on; duplicates dropped."""
+def _geometry(doc: dict, sc: Scenario) -> StaticGeometry:
+    """The walls and mapped obstacles of the world being built."""
     quads = [
         q
         for w in doc["walls"]
@@ -209,7 +226,47 @@ def _default_route(doc: dict, sc: Scenario, order: list[str], source: str) -> li
     ]
     shapes = [BoxObstacle((b[0], b[1]), (b[2], b[3]), b[4]) for b in sc.boxes]
     shapes += [DiscObstacle((d[0], d[1]), d[2]) for d in sc.discs]
-    geometry: StaticGeometry = obstacle_geometry(shapes, quads)
+    return obstacle_geometry(shapes, quads)
+
+
+def _default_start(
+    doc: dict, sc: Scenario, names: list[str], order: list[str], route, source: str
+) -> tuple[list[float], list[Point]]:
+    """The start of a scenario without a robot: the first waypoint of `names` (file order)
+    `START_CLEARANCE` clear of walls and obstacles from which the route works (the given one
+    reachable, or a default one of at least 2 goals); returns it with the route."""
+    geometry = _geometry(doc, sc)
+    points = np.array([[sc.waypoints[n]["x"], sc.waypoints[n]["y"]] for n in names], dtype=float)
+    clear = signed_distance(geometry, points.reshape(-1, 2)) >= START_CLEARANCE
+    (xmin, xmax), (ymin, ymax) = doc["extent"]["x"], doc["extent"]["y"]
+    extent = Extent(xmin, xmax, ymin, ymax)
+    for p, ok in zip(points.tolist(), clear, strict=True):
+        if not ok:
+            continue
+        doc["robot_start"] = [p[0], p[1], 0.0]
+        if route is not None:
+            goals = np.asarray(route, dtype=float).reshape(-1, 2)
+            if reachable(geometry, extent, (p[0], p[1]), goals).all():
+                return doc["robot_start"], route
+            continue
+        try:
+            return doc["robot_start"], _default_route(doc, sc, order, source, geometry)
+        except WorldFileError:
+            continue  # e.g. a waypoint in a room of its own: try the next one
+    raise WorldFileError(
+        source,
+        "scenario",
+        f"no robot agent (type 2) and no robot_start, and no <waypoint> is {START_CLEARANCE:g} m "
+        "clear of walls and obstacles with the route reachable from it; pass robot_start=",
+    )
+
+
+def _default_route(
+    doc: dict, sc: Scenario, order: list[str], source: str, geometry: StaticGeometry | None = None
+) -> list[Point]:
+    """Waypoint positions, in `order`, that a robot could stand on; duplicates dropped."""
+    if geometry is None:
+        geometry = _geometry(doc, sc)
     names = list(dict.fromkeys(order))
     points = np.array([[sc.waypoints[n]["x"], sc.waypoints[n]["y"]] for n in names], dtype=float)
     points = points.reshape(-1, 2)

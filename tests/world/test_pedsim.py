@@ -65,7 +65,6 @@ def _variant(tmp_path: Path, old: str, new: str) -> Path:
         ('n="6"', 'n="0"', r"agent\[2\]@n"),
         ('dx="2"', 'dx="-2"', r"agent\[2\]@dx"),
         ("<scenario>", "<scenario><spaceship/>", r"spaceship\[0\].*unknown element"),
-        ('type="2"', 'type="1"', "no robot agent"),
     ],
 )
 def test_errors_name_element_attribute_value(tmp_path, old, new, expected):
@@ -73,6 +72,101 @@ def test_errors_name_element_attribute_value(tmp_path, old, new, expected):
     with pytest.raises(WorldFileError, match=expected) as info:
         import_pedsim(path)
     assert str(path) in str(info.value)
+
+
+# A room with a pillar and no robot agent (pedsim_ros scenarios whose robot comes from Gazebo).
+# In file order: a queue (never a start), a waypoint 0.3 m from the wall (not clear enough), one
+# on the pillar, then the first clear one, "hall", and two more goals.
+NO_ROBOT = """<?xml version="1.0"?>
+<scenario>
+  <obstacle x1="0" y1="0" x2="12" y2="0"/>
+  <obstacle x1="12" y1="0" x2="12" y2="8"/>
+  <obstacle x1="12" y1="8" x2="0" y2="8"/>
+  <obstacle x1="0" y1="8" x2="0" y2="0"/>
+  <rectangle x="6" y="4" width="1" height="2"/>
+  <queue id="desk" x="10" y="1.5" direction="0"/>
+  <waypoint id="wall" x="0.4" y="4" r="0.5"/>
+  <waypoint id="pillar" x="6" y="4" r="0.5"/>
+  <waypoint id="hall" x="3" y="2" r="1"/>
+  <waypoint id="far" x="10" y="6" r="1"/>
+  <waypoint id="back" x="2" y="6" r="1"/>
+  <agent x="8" y="4" n="5" dx="1" dy="1" type="0">
+    <addwaypoint id="far"/>
+    <addqueue id="desk"/>
+    <addwaypoint id="back"/>
+  </agent>
+</scenario>
+"""
+
+
+def test_a_scenario_without_a_robot_starts_at_its_first_clear_waypoint(tmp_path):
+    import gymnasium as gym
+
+    import crowdnav_bench  # noqa: F401 - registers the env ids
+    from crowdnav_bench.world.pedsim import START_CLEARANCE
+
+    path = tmp_path / "no_robot.xml"
+    path.write_text(NO_ROBOT)
+    world = import_pedsim(path)
+    start = world.robot_start
+    assert (start.x, start.y, start.yaw) == (3.0, 2.0, 0.0)  # "hall"
+    clearance = signed_distance(static_geometry(world), np.array([[start.x, start.y]]))[0]
+    assert clearance >= START_CLEARANCE
+    # The route is the usual default one: every waypoint in file order that is the robot radius
+    # clear ("wall" is, 0.3 m from the wall) and 1 m from the goal before; "hall" comes round.
+    assert world.route == ((10.0, 1.5), (0.4, 4.0), (3.0, 2.0), (10.0, 6.0), (2.0, 6.0))
+    assert load_world(path) == world  # the loader's .xml path imports the same world
+    env = gym.make("CrowdNav-Lobby-v0", world=str(path), num_pedestrians=5)
+    obs, info = env.reset(
+        seed=0, options={"start": (start.x, start.y, 0.0), "goal": world.route[0]}
+    )
+    assert np.allclose(info["pose"], (3.0, 2.0, 0.0))
+    for _ in range(5):
+        obs, _, terminated, _, info = env.step((0.5, 0.0))
+        assert not info["static_collision"]
+    env.close()
+    # An explicit start still wins, and a given route is kept as it is.
+    mine = import_pedsim(path, robot_start=(2.0, 6.0, 1.0), route=[(10.0, 6.0), (3.0, 2.0)])
+    assert (mine.robot_start.x, mine.robot_start.y, mine.robot_start.yaw) == (2.0, 6.0, 1.0)
+    given = import_pedsim(path, route=[(10.0, 6.0), (2.0, 6.0)])
+    assert (given.robot_start.x, given.robot_start.y) == (3.0, 2.0)
+    assert given.route == ((10.0, 6.0), (2.0, 6.0))
+
+
+def test_the_default_start_skips_a_waypoint_the_route_cannot_leave(tmp_path):
+    # The first clear waypoint is in a closed closet: the start moves on to the next one.
+    closet = NO_ROBOT.replace(
+        '<waypoint id="wall"',
+        '<obstacle x1="9" y1="5" x2="11.5" y2="5"/><obstacle x1="11.5" y1="5" x2="11.5" y2="7.5"/>'
+        '<obstacle x1="11.5" y1="7.5" x2="9" y2="7.5"/><obstacle x1="9" y1="7.5" x2="9" y2="5"/>'
+        '<waypoint id="closet" x="10.25" y="6.25" r="0.5"/><waypoint id="wall"',
+    ).replace('x="10" y="6"', 'x="9" y="3"')
+    path = tmp_path / "closet.xml"
+    path.write_text(closet)
+    world = import_pedsim(path)
+    assert (world.robot_start.x, world.robot_start.y) == (3.0, 2.0)
+    assert (10.25, 6.25) not in world.route
+
+
+def test_a_scenario_without_robot_or_usable_waypoint_is_refused(tmp_path):
+    only_queue = "\n".join(
+        line
+        for line in NO_ROBOT.splitlines()
+        if "<waypoint" not in line and "addwaypoint" not in line
+    )
+    path = tmp_path / "only_queue.xml"
+    path.write_text(only_queue)
+    with pytest.raises(WorldFileError, match="no robot agent.*no robot_start.*<waypoint>") as info:
+        import_pedsim(path)
+    assert str(path) in str(info.value)
+    # Waypoints, but none clear of the walls: "wall" stays, the others move against walls.
+    tight = NO_ROBOT
+    for old, new in (('x="3" y="2"', 'x="3" y="0.3"'), ('x="10" y="6"', 'x="11.7" y="6"'),
+                     ('x="2" y="6"', 'x="2" y="7.7"')):  # fmt: skip
+        tight = tight.replace(old, new)
+    path.write_text(tight)
+    with pytest.raises(WorldFileError, match=r"no <waypoint> is 0.5 m clear.*robot_start="):
+        import_pedsim(path)
 
 
 def test_doctype_and_entities_are_refused(tmp_path):
