@@ -107,6 +107,21 @@ def parse_args(description: str, argv: Sequence[str] | None = None) -> argparse.
     return args
 
 
+def subset_option(argv: list[str], flag: str, choices: tuple[str, ...]) -> tuple[tuple, list[str]]:
+    """A comma-separated subset of ``choices`` after ``flag`` (all of them without it), in the
+    order of ``choices``, and the other arguments."""
+    if flag not in argv:
+        return choices, argv
+    i = argv.index(flag)
+    if i + 1 == len(argv):
+        sys.exit(f"{flag} needs a comma-separated list of: {', '.join(choices)}")
+    wanted = tuple(x.strip() for x in argv[i + 1].split(",") if x.strip())
+    unknown = [x for x in wanted if x not in choices]
+    if unknown:
+        sys.exit(f"{flag}: unknown {', '.join(unknown)}; choose from {', '.join(choices)}")
+    return tuple(x for x in choices if x in wanted), argv[:i] + argv[i + 2 :]
+
+
 def run_variant(experiment: str, variant: Variant, grid: Grid, args: argparse.Namespace) -> Results:
     """Run (or finish) one variant's sweep; return its summary and trial records."""
     out = RESULTS / experiment / variant.slug

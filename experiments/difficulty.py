@@ -29,6 +29,7 @@ from common import (
     failure_figures,
     parse_args,
     run_variant,
+    subset_option,
     success_figures,
     write_pairs,
     write_table,
@@ -61,8 +62,8 @@ VARIANTS = [variant(label, level) for level in LEVELS for label in PLANNERS]
 
 def main(argv=None) -> str:
     argv = list(sys.argv[1:] if argv is None else argv)
-    levels, argv = _option(argv, "--levels", LEVELS)
-    planners, argv = _option(argv, "--planners", tuple(PLANNERS))
+    levels, argv = subset_option(argv, "--levels", LEVELS)
+    planners, argv = subset_option(argv, "--planners", tuple(PLANNERS))
     args = parse_args(__doc__.splitlines()[0], argv)
     results = {
         (level, key, label): run_variant(f"{NAME}/{key}", variant(label, level), grid, args)
@@ -76,20 +77,6 @@ def main(argv=None) -> str:
         with tempfile.TemporaryDirectory() as folder:
             return tables(results, levels, Path(folder))
     return tables(results)
-
-
-def _option(argv: list[str], flag: str, choices: tuple[str, ...]) -> tuple[tuple, list[str]]:
-    """A comma-separated subset of ``choices`` after ``flag`` (all of them without it)."""
-    if flag not in argv:
-        return choices, argv
-    i = argv.index(flag)
-    if i + 1 == len(argv):
-        sys.exit(f"{flag} needs a comma-separated list of: {', '.join(choices)}")
-    wanted = tuple(x.strip() for x in argv[i + 1].split(",") if x.strip())
-    unknown = [x for x in wanted if x not in choices]
-    if unknown:
-        sys.exit(f"{flag}: unknown {', '.join(unknown)}; choose from {', '.join(choices)}")
-    return tuple(x for x in choices if x in wanted), argv[:i] + argv[i + 2 :]
 
 
 def tables(everything: dict, levels: tuple[str, ...] = LEVELS, folder: Path | None = None) -> str:

@@ -122,7 +122,8 @@ class CrowdNavEnv(gym.Env):
     ## Episode End
     ``terminated`` when the robot is within ``goal_tolerance`` (0.5 m) of the goal, touches a
     wall or an obstacle, or causes a pedestrian contact; ``truncated`` when the trial time limit
-    passes (default ``60 s + 3 * global-path length / v_max``). ``info["outcome"]`` says which.
+    passes (default ``60 s + 3 * global-path length / v_max``, or an interaction scenario's own
+    limit, docs/interaction_suite.md). ``info["outcome"]`` says which.
     Every robot-pedestrian contact is attributed at its first substep (crowdnav_bench.sim.contacts
     has the rule): a robot-caused one ends the episode (outcome ``pedestrian_collision``), a
     pedestrian-caused one (someone walking into a parked robot, or into its side or back) is
@@ -144,8 +145,10 @@ class CrowdNavEnv(gym.Env):
     (README, Speed).
 
     ## Arguments
-    * ``world``: built-in name (lobby, cumberland, freiburg, autolab, square, hospital), the
-      path of a world file, or the path of a PEDSIM scenario (``.xml``, docs/worlds.md).
+    * ``world``: built-in name (lobby, cumberland, freiburg, autolab, square, hospital, or an
+      interaction scenario such as doorway: docs/interaction_suite.md, where ``reset()`` with no
+      start and goal begins the scenario's trial with a fresh crowd), the path of a world file,
+      or the path of a PEDSIM scenario (``.xml``, docs/worlds.md).
     * ``num_pedestrians``: crowd size (35 and 55 in the paper).
     * ``global_plan``: path from the prior-map planner (True) or the straight line (False).
     * ``changed_map``: add the world's unmapped obstacles to the simulation; the global plan
@@ -305,7 +308,8 @@ class CrowdNavEnv(gym.Env):
         ``options`` (all optional): ``start`` (x, y[, yaw]) and ``goal`` (x, y) of the trial;
         ``keep_crowd=True`` keeps the running crowd (the robot is teleported to ``start`` if
         given, else continues from where it is). Without start/goal a reachable pair is drawn
-        from the world's free space.
+        from the world's free space; in an interaction scenario the trial is the scenario's:
+        from the world's start to its one goal.
         """
         super().reset(seed=seed)
         options = dict(options or {})
@@ -334,6 +338,8 @@ class CrowdNavEnv(gym.Env):
     def _trial_endpoints(self, options: dict, keep: bool) -> tuple[Pose | None, np.ndarray]:
         start = options.get("start")
         goal = options.get("goal")
+        if self.world.interaction is not None and start is None and goal is None and not keep:
+            start, goal = self.world.robot_start, self.world.route[0]
         if start is not None:
             start = _as_pose(start, "start")
         if goal is None:
@@ -369,6 +375,8 @@ class CrowdNavEnv(gym.Env):
         self.trial_contacts = 0
         if self.time_limit_setting is not None:
             self.time_limit = float(self.time_limit_setting)
+        elif self.world.interaction is not None:
+            self.time_limit = self.world.interaction.time_limit
         else:
             self.time_limit = 60.0 + 3.0 * path_length(path) / self.cfg.robot.v_max
         self._prev_goal_dist = self._goal_distance()

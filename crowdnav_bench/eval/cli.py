@@ -64,8 +64,8 @@ def build_parser() -> argparse.ArgumentParser:
     add(
         "--world",
         action="append",
-        help="built-in world(s), 'all', or world-file paths: YAML, or PEDSIM scenario .xml "
-        "(default lobby)",
+        help="built-in world(s), 'all', interaction-suite scenario(s) or 'suite', or world-file "
+        "paths: YAML, or PEDSIM scenario .xml (default lobby)",
     )
     add("--no-global-plan", dest="global_plan", action="store_false", default=None,
         help="path is the straight start-goal segment instead of the prior-map plan")  # fmt: skip
@@ -73,7 +73,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="add the world's unmapped obstacles")  # fmt: skip
     add("--seeds", type=int, help="number of seeds per configuration (default 1)")
     add("--first-seed", type=int, help="first seed (default 0); seeds are consecutive")
-    add("--goals", type=int, help="goals of the route per run (default 20)")
+    add("--goals", type=int, help="goals of the route per run (default 20; in an interaction "
+        "scenario: trials per run)")  # fmt: skip
     add(
         "--time-limit", type=float, help="seconds per trial (default: 60 + 3 x path length / v_max)"
     )
@@ -197,7 +198,7 @@ def _key_value(text: str, flag: str = "--planner-option") -> tuple[str, Any]:
 
 def validate(options: dict[str, Any], workers: int) -> dict[str, Any]:
     """Resolve 'all' and check every value against what exists; UsageError on the first problem."""
-    from crowdnav_bench.world.loader import BUILTIN_WORLDS
+    from crowdnav_bench.world.loader import BUILTIN_WORLDS, SUITE_SCENARIOS
 
     options = dict(options)
     for name in ("planner", "world", "peds"):
@@ -205,6 +206,8 @@ def validate(options: dict[str, Any], workers: int) -> dict[str, Any]:
             raise UsageError(f"--{name} is empty")
     if "all" in options["world"]:
         options["world"] = list(BUILTIN_WORLDS)
+    if "suite" in options["world"]:
+        options["world"] = list(SUITE_SCENARIOS)
     for name in ("planner", "world", "peds"):
         seen = set()
         for value in options[name]:
@@ -250,18 +253,31 @@ def validate(options: dict[str, Any], workers: int) -> dict[str, Any]:
 
 def _check_world(name: str, options: dict[str, Any]) -> None:
     from crowdnav_bench.envs.crowd_nav_env import resolve_world
-    from crowdnav_bench.world.loader import BUILTIN_WORLDS
+    from crowdnav_bench.eval.protocol import MAX_TRIALS
+    from crowdnav_bench.world.loader import BUILTIN_WORLDS, SUITE_SCENARIOS
 
     is_path = os.sep in name or name.lower().endswith((".yaml", ".yml", ".xml"))
-    if not is_path and name.lower() not in BUILTIN_WORLDS:
-        raise UsageError(f"unknown world {name!r}; built-in: {', '.join(BUILTIN_WORLDS)}, or all")
+    if not is_path and name.lower() not in BUILTIN_WORLDS + SUITE_SCENARIOS:
+        raise UsageError(f"unknown world {name!r}; built-in: {', '.join(BUILTIN_WORLDS)}, or all; "
+                         f"interaction suite: {', '.join(SUITE_SCENARIOS)}, or suite")  # fmt: skip
     if is_path and not Path(name).is_file():
         raise UsageError(f"world file {name!r} does not exist")
     try:
         world = resolve_world(name)
     except (OSError, ValueError) as exc:
         raise UsageError(f"cannot load world {name!r}: {str(exc).splitlines()[0]}") from exc
-    if not 1 <= options["goals"] <= len(world.route):
+    scenario = world.interaction
+    if scenario is not None:  # its own protocol: --goals counts trials, each its one goal
+        if not 1 <= options["goals"] <= MAX_TRIALS:
+            raise UsageError(f"--goals {options['goals']}: scenario {name!r} runs 1..{MAX_TRIALS} "
+                             "trials")  # fmt: skip
+        densities = ", ".join(map(str, scenario.peds))
+        for n in options["peds"]:
+            if n > scenario.peds[-1]:
+                raise UsageError(f"--peds {n}: scenario {name!r} is made for at most "
+                                 f"{scenario.peds[-1]} pedestrians (its densities: "
+                                 f"{densities})")  # fmt: skip
+    elif not 1 <= options["goals"] <= len(world.route):
         raise UsageError(f"--goals {options['goals']}: world {name!r} has {len(world.route)} goals")
     for n in options["peds"]:
         try:
@@ -335,7 +351,7 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path, dict | None
         # sweeps stored before options carried an env version all ran the same one
         options = {**DEFAULTS, "env_version": UNRECORDED_VERSION, **stored.get("options", {})}
         for key, value in given.items():
-            if key in ("world",) and value == ["all"]:
+            if key in ("world",) and value in (["all"], ["suite"]):
                 continue
             if options.get(key) != value:
                 raise UsageError(

@@ -8,6 +8,10 @@ robot is put at the goal it failed to reach, keeping its heading, and the next t
 there; the crowd is never reset within a run. A planner that raises, runs past the spec's
 per-call deadline (``step_deadline``), or returns a command that is not two finite numbers,
 fails only the current trial (``planner_error``, the reason recorded).
+
+An interaction scenario (a world with an ``interaction`` block, docs/interaction_suite.md) runs
+its own protocol instead: ``goals`` short trials, each from the world's start to its one goal
+in a crowd respawned from a seed of the run's seed and the trial's index.
 """
 
 from __future__ import annotations
@@ -102,6 +106,12 @@ def trial_seed(run_seed: int, trial: int) -> int:
     return int(np.random.SeedSequence([run_seed, trial]).generate_state(1)[0])
 
 
+def crowd_seed(run_seed: int, trial: int) -> int:
+    """The seed an interaction scenario's trial resets the env (its crowd) with: a stream of
+    its own, apart from the planner's `trial_seed`."""
+    return int(np.random.SeedSequence([run_seed, trial, 1]).generate_state(1)[0])
+
+
 def make_env(spec: RunSpec, control_period: float):
     from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 
@@ -134,6 +144,9 @@ def iter_run(spec: RunSpec, planner=None, recorder=None) -> Iterator[dict[str, A
         planner = make_planner(spec.base_planner, **spec.settings())
     with single_thread():
         env = make_env(spec, float(planner.control_period))
+        if env.world.interaction is not None:
+            yield from _interaction_run(spec, env, planner, recorder)
+            return
         route = env.world.route
         if not 1 <= spec.goals <= len(route):
             raise ValueError(f"goals must be 1..{len(route)} for world {spec.world!r}")
@@ -169,6 +182,40 @@ def iter_run(spec: RunSpec, planner=None, recorder=None) -> Iterator[dict[str, A
         finally:
             if recorder is not None:
                 recorder.end_run()  # closes the file on a crash too; no-op after a normal end
+
+
+MAX_TRIALS = 10_000  # trials of one interaction-scenario run
+
+
+def _interaction_run(spec: RunSpec, env, planner, recorder) -> Iterator[dict[str, Any]]:
+    """An interaction scenario's run: ``spec.goals`` trials, each a fresh crowd (reset with
+    `crowd_seed`) and the robot at the world's start, driving to its one goal."""
+    if not 1 <= spec.goals <= MAX_TRIALS:
+        raise ValueError(f"goals (trials) must be 1..{MAX_TRIALS} for scenario {spec.world!r}")
+    began = time.perf_counter()
+    trials = []
+    try:
+        for i in range(spec.goals):
+            obs, info = env.reset(seed=crowd_seed(spec.seed, i))  # the scenario's start and goal
+            if recorder is not None:  # each trial restarts the clock: one after another on it
+                recorder.time_offset = sum(t["time"] + env.cfg.control_period for t in trials)
+                if not i:
+                    recorder.begin_run(env, {"run_id": spec.run_id, **spec.to_dict()})
+                recorder.trial_start(env, i)
+            seed = trial_seed(spec.seed, i)
+            record = run_trial(env, planner, obs, info, seed, spec.step_deadline, recorder)
+            record.update(type="trial", run_id=spec.run_id, trial=i)
+            if recorder is not None:
+                recorder.trial_end(i, record)
+            trials.append(record)
+            yield record
+        run = run_record(spec, env, planner, trials, time.perf_counter() - began)
+        if recorder is not None:
+            recorder.end_run(run)
+        yield run
+    finally:
+        if recorder is not None:
+            recorder.end_run()
 
 
 CLEAR_GAP = 0.3  # m between the robot's disc and any pedestrian's at a restart spot

@@ -56,8 +56,10 @@ def crowd_state(sim, on_route: np.ndarray | None = None) -> Crowd | None:
     if b is not None:  # standing, waiting or about to re-enter (`Behaviours.standing`)
         walking = on_route & (b.wait_left <= 0.0) & ~b.respawn
     waypoint = st.waypoint.copy()
-    return Crowd(sim.ped_pos.copy(), sim.ped_vel, waypoint, crowd.targets[waypoint],
-                 st.desired_speed, walking)  # fmt: skip
+    # A world of standing groups alone has no waypoint to look up (nobody walks there).
+    target = crowd.targets[waypoint] if len(crowd.targets) else np.zeros((len(waypoint), 2))
+    return Crowd(sim.ped_pos.copy(), sim.ped_vel, waypoint, target, st.desired_speed,
+                 walking)  # fmt: skip
 
 
 def polyline_length(path: np.ndarray) -> float:

@@ -17,7 +17,9 @@ timeline, while different runs would only overlap on it. Sweeps get one file per
 Timelines: ``step`` (control steps since the crowd started, ``sim.time / control_period``) and
 ``sim_time`` (simulated seconds). A planner acts on the state of step k and the env then moves
 to step k+1, so its debug layers and compute time are stamped at step k, beside the state the
-planner saw: scrubbing to a step shows the situation and the plan made from it.
+planner saw: scrubbing to a step shows the situation and the plan made from it. An interaction
+scenario's trials each restart the simulator's clock with a fresh crowd; the protocol sets
+`Recorder.time_offset` before each, so its trials follow one another on the timelines.
 """
 
 from __future__ import annotations
@@ -72,6 +74,7 @@ class Recorder:
         self._pose: np.ndarray | None = None  # robot pose at the last logged state
         self._step = 0
         self._time = 0.0
+        self.time_offset = 0.0  # s added to the simulator's clock on the timelines
         self._debug_last: dict[str, np.ndarray] = {}  # last row of each debug layer seen
         self._finished = 0
         self._contacts: dict[str, list] = {}  # cause -> contact points of the current trial
@@ -230,7 +233,7 @@ class Recorder:
     def _set_time(self, env: Any) -> None:
         """The current step; per-step rows carry it themselves (`columns`), so the stream's
         clock is only set, in `_stamp`, before the few rows logged one by one."""
-        self._time = float(env.sim.time)
+        self._time = self.time_offset + float(env.sim.time)
         self._step = round(self._time / env.cfg.control_period)
 
     def _stamp(self) -> rr.RecordingStream:

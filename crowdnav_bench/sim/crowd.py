@@ -60,6 +60,13 @@ class Crowd:
         self._route_len = np.array([len(r) for r in self.routes], dtype=np.int64)
         self._route_start = np.concatenate([[0], np.cumsum(self._route_len)[:-1]]).astype(np.int64)
         self.behaviours = behaviours.Behaviours.from_world(world)  # None: plain looping routes
+        # Groups' own desired-speed ranges (low, high; NaN: the crowd's distribution), None when
+        # no group has one, so such worlds draw exactly the random numbers they drew before.
+        self._speeds = None
+        if any(g.speed is not None for g in world.groups):
+            self._speeds = np.array(
+                [g.speed if g.speed is not None else (np.nan, np.nan) for g in world.groups]
+            )
         self.state: CrowdState | None = None
 
     # ----------------------------------------------------------------- spawning
@@ -123,6 +130,11 @@ class Crowd:
         n = len(groups)
         speed = rng.normal(self.cfg.desired_speed_mean, self.cfg.desired_speed_std, size=n)
         speed = np.clip(speed, self.cfg.desired_speed_min, self.cfg.desired_speed_max)
+        if self._speeds is not None:  # uniform in the group's range: low + (high - low) * u
+            u = rng.uniform(0.0, 1.0, size=n)
+            low, high = self._speeds[groups, 0], self._speeds[groups, 1]
+            own = ~np.isnan(low)
+            speed[own] = low[own] + (high[own] - low[own]) * u[own]
         route_pos = np.zeros(n, dtype=np.int64)
         # Standing groups (empty routes) point at waypoint 0 (if any); nobody reads it.
         waypoint = np.array([r[0] if len(r) else 0 for r in (self.routes[g] for g in groups)],

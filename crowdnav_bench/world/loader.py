@@ -36,17 +36,33 @@ BUILTIN_WORLDS: tuple[str, ...] = (
     "square",
     "hospital",
 )
+# The interaction suite (docs/interaction_suite.md): small worlds of one interaction each, in
+# worlds/suite/, loaded by name like the six.
+SUITE_SCENARIOS: tuple[str, ...] = (
+    "frontal_approach",
+    "overtaking",
+    "perpendicular_crossing",
+    "crossing_flow",
+    "blind_corner",
+    "doorway",
+    "narrow_corridor",
+    "standing_group",
+)
 
 
 def builtin_world_path(name: str) -> Path:
-    """Path of a built-in world file, looked up in the installed package data."""
+    """Path of a built-in world file (or suite scenario), looked up in the installed package
+    data."""
     key = name.lower()
-    if key not in BUILTIN_WORLDS:
+    if key not in BUILTIN_WORLDS + SUITE_SCENARIOS:
         raise WorldFileError(
-            name, "", f"no built-in world of that name; built-in: {BUILTIN_WORLDS}"
-        )
-    resource = importlib.resources.files("crowdnav_bench.worlds") / f"{key}.yaml"
-    return Path(str(resource))
+            name, "", f"no built-in world of that name; built-in: {BUILTIN_WORLDS}, "
+            f"interaction suite: {SUITE_SCENARIOS}",
+        )  # fmt: skip
+    folder = importlib.resources.files("crowdnav_bench.worlds")
+    if key in SUITE_SCENARIOS:
+        folder = folder / "suite"
+    return Path(str(folder / f"{key}.yaml"))
 
 
 def load_world(path_or_name: str | os.PathLike[str]) -> World:
@@ -55,7 +71,7 @@ def load_world(path_or_name: str | os.PathLike[str]) -> World:
     A path ending in ``.xml`` is a PEDSIM scenario, imported with `pedsim.import_pedsim`'s
     defaults.
     """
-    if isinstance(path_or_name, str) and path_or_name.lower() in BUILTIN_WORLDS:
+    if isinstance(path_or_name, str) and path_or_name.lower() in BUILTIN_WORLDS + SUITE_SCENARIOS:
         path = builtin_world_path(path_or_name)
     else:
         path = Path(path_or_name)

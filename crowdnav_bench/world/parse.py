@@ -34,6 +34,7 @@ from crowdnav_bench.world.schema import (
     BoxObstacle,
     DiscObstacle,
     Extent,
+    Interaction,
     Obstacle,
     PedestrianGroup,
     Point,
@@ -45,6 +46,8 @@ from crowdnav_bench.world.schema import (
 )
 
 DEFAULT_WALL_THICKNESS = 0.2
+MAX_GROUP_SPEED = 3.0  # m/s, a running person; faster walkers would outrun the crowd's physics
+MAX_TRIAL_TIME = 600.0  # s, an interaction scenario's time limit per trial
 _MIN_PIECE = 1e-6  # shorter wall pieces have no direction, so geometry cannot build a box
 
 
@@ -180,6 +183,7 @@ _TOP_OPTIONAL = {
     "groups",
     "free_regions",
     "attractions",
+    "interaction",
 }
 
 
@@ -200,6 +204,11 @@ def parse_world(data: Any, source: str = "<memory>") -> World:
         _group(r, g, f"groups[{i}]", names, extent)
         for i, g in enumerate(r.seq(doc.get("groups", []), "groups"))
     )
+    interaction = _interaction(r, doc["interaction"]) if "interaction" in doc else None
+    # An interaction scenario's trials all drive to one goal; a route protocol needs two.
+    goals = r.seq(doc["route"], "route", 1 if interaction else 2)
+    if interaction and len(goals) != 1:
+        raise r.fail("route", "an interaction scenario has exactly one goal", doc["route"])
     world = World(
         name=r.text(doc["name"], "name"),
         extent=extent,
@@ -209,9 +218,7 @@ def parse_world(data: Any, source: str = "<memory>") -> World:
         waypoints=waypoints,
         groups=groups,
         robot_start=_pose(r, doc["robot_start"], "robot_start"),
-        route=tuple(
-            r.point(p, f"route[{i}]") for i, p in enumerate(r.seq(doc["route"], "route", 2))
-        ),
+        route=tuple(r.point(p, f"route[{i}]") for i, p in enumerate(goals)),
         free_regions=tuple(
             _region(r, reg, f"free_regions[{i}]")
             for i, reg in enumerate(r.seq(doc.get("free_regions", []), "free_regions"))
@@ -221,6 +228,7 @@ def parse_world(data: Any, source: str = "<memory>") -> World:
             _attraction(r, a, f"attractions[{i}]", extent)
             for i, a in enumerate(r.seq(doc.get("attractions", []), "attractions"))
         ),
+        interaction=interaction,
         source=source,
     )
     _check_placements(r, world)
@@ -342,8 +350,30 @@ def _attraction(r: _Reader, value: Any, path: str, extent: Extent) -> Attraction
     )
 
 
+def _interaction(r: _Reader, value: Any) -> Interaction:
+    m = r.mapping(value, "interaction", {"peds", "time_limit"}, set())
+    peds = r.seq(m["peds"], "interaction.peds", 1)
+    for j, n in enumerate(peds):
+        if isinstance(n, bool) or not isinstance(n, int) or not 0 <= n <= 400:
+            raise r.fail(f"interaction.peds[{j}]", "must be a whole number 0..400", n)
+        if j and n <= peds[j - 1]:
+            raise r.fail(f"interaction.peds[{j}]", "densities must ascend", n)
+    limit = r.number(m["time_limit"], "interaction.time_limit", 0.0)
+    if limit > MAX_TRIAL_TIME:
+        raise r.fail("interaction.time_limit", f"must be at most {MAX_TRIAL_TIME:g} s", limit)
+    return Interaction(peds=tuple(peds), time_limit=limit)
+
+
+def _speed(r: _Reader, value: Any, path: str) -> tuple[float, float]:
+    low, high = r.point(value, path)
+    if not 0.0 < low <= high <= MAX_GROUP_SPEED:
+        raise r.fail(path, f"must be [low, high] m/s with 0 < low <= high <= {MAX_GROUP_SPEED:g}",
+                     value)  # fmt: skip
+    return low, high
+
+
 def _group(r: _Reader, value: Any, path: str, names: set[str], extent: Extent) -> PedestrianGroup:
-    m = r.mapping(value, path, {"spawn", "spread", "weight", "route"}, {"source"})
+    m = r.mapping(value, path, {"spawn", "spread", "weight", "route"}, {"source", "speed"})
     spawn = r.point(m["spawn"], f"{path}.spawn")
     if not extent.contains(*spawn):
         raise r.fail(f"{path}.spawn", "outside the extent", m["spawn"])
@@ -363,6 +393,7 @@ def _group(r: _Reader, value: Any, path: str, names: set[str], extent: Extent) -
         weight=r.number(m["weight"], f"{path}.weight", 0.0),
         route=tuple(route),
         source=source,
+        speed=_speed(r, m["speed"], f"{path}.speed") if "speed" in m else None,
     )
 
 

@@ -96,7 +96,9 @@ class PedestrianGroup:
     route makes a standing group (its members stand where they spawned, still pushed by the
     others and the robot). A `source` group's members walk their route once and then re-enter
     at the spawn area, so people keep arriving there (PEDSIM's ``<source>``, in a crowd of
-    fixed size).
+    fixed size). `speed` (low, high), when given, replaces the crowd's desired-speed
+    distribution for this group's members: each walks at a speed drawn uniformly in the range
+    (a slower group, say); None keeps the crowd's.
     """
 
     spawn: Point
@@ -104,6 +106,7 @@ class PedestrianGroup:
     weight: float
     route: tuple[str, ...]
     source: bool = False
+    speed: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -143,6 +146,19 @@ class Region:
 
 
 @dataclass(frozen=True)
+class Interaction:
+    """What makes a world an interaction scenario (docs/interaction_suite.md).
+
+    Every trial starts afresh: the crowd respawns, the robot stands at the world's start and
+    drives to the world's one route goal, within `time_limit` seconds. `peds` are the
+    scenario's densities, the crowd sizes the suite runs it at (ascending).
+    """
+
+    peds: tuple[int, ...]
+    time_limit: float
+
+
+@dataclass(frozen=True)
 class World:
     """One validated world: geometry, crowd, robot start, evaluation route, sampling regions."""
 
@@ -158,6 +174,7 @@ class World:
     free_regions: tuple[Region, ...]
     description: str = ""
     attractions: tuple[Attraction, ...] = ()
+    interaction: Interaction | None = None  # set: an interaction scenario (one goal, short trials)
     source: str = field(default="<memory>", compare=False)
 
     def waypoint(self, name: str) -> Waypoint:

@@ -53,6 +53,8 @@ def _group_dict(g: PedestrianGroup) -> dict:
     }
     if g.source:
         entry["source"] = True
+    if g.speed is not None:
+        entry["speed"] = _pt(g.speed)
     return entry
 
 
@@ -83,7 +85,20 @@ def world_to_dict(world: World) -> dict:
             {"x": [_num(g.xmin), _num(g.xmax)], "y": [_num(g.ymin), _num(g.ymax)]}
             for g in world.free_regions
         ],
-    } | _attractions(world)
+    } | _optional(world)
+
+
+def _optional(world: World) -> dict:
+    """The optional fields a world uses (written only then, so files without them read as
+    before)."""
+    return {**_attractions(world), **_interaction(world)}
+
+
+def _interaction(world: World) -> dict:
+    if world.interaction is None:
+        return {}
+    i = world.interaction
+    return {"interaction": {"peds": list(i.peds), "time_limit": _num(i.time_limit)}}
 
 
 def _attractions(world: World) -> dict:
