@@ -2,9 +2,9 @@
 
 Pure pursuit drives the 20-goal protocol in Lobby at 55 pedestrians (global plan, seeds
 100-102, the robustness and difficulty tables' crowds) once per mode (ground_truth, visible,
-noisy; docs/perception.md); every observation the planner is handed is counted: the rows of its
-``pedestrians_mask``. Pure pursuit reads only the path and the scan, so the three runs of a seed
-drive the same way and the counts compare the same situations. Deterministic (lock-step,
+noisy, from_scan; docs/perception.md); every observation the planner is handed is counted: the
+rows of its ``pedestrians_mask``. Pure pursuit reads only the path and the scan, so the runs of
+a seed drive the same way and the counts compare the same situations. Deterministic (lock-step,
 seeded), about a minute. Run from the repository root:
 
     python experiments/perception_tracks.py
@@ -20,7 +20,7 @@ from crowdnav_bench.eval.spec import canonical_json
 from crowdnav_bench.planning import make_planner
 
 NAME = "perception_tracks"
-MODES = ("ground_truth", "visible", "noisy")
+MODES = ("ground_truth", "visible", "noisy", "from_scan")
 SEEDS = (100, 101, 102)
 PLANNER = "pure_pursuit"
 

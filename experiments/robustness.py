@@ -1,16 +1,17 @@
 """The robustness table: every benchmark planner when the robot perceives and computes as a robot.
 
 Each condition changes one thing against the benchmark's idealised default (ground-truth tracks
-of everyone within 15 m, lock-step computation): the tracks (``perception.mode`` visible or
-noisy, docs/perception.md), the compute latency (``fixed:0.1``, ``fixed:0.3``, docs/evaluator.md
-"Perception and compute latency"), or both. Fixed latencies, not measured ones, so that every
-run repeats bit for bit and the table rebuilds from its stored runs. Lobby at 55 pedestrians,
-global plan, seeds 100-102 of 20 goals: the runs of the difficulty table's default level
-(``pedsim``), which are the ground-truth lock-step condition here and are read from its store
-(experiments/results/difficulty/lobby_55/, run there if missing), so every condition pairs with
-them on the same crowds. Per condition and planner: both success rates, failures, time to goal,
-and the paired difference in own success against the ground-truth lock-step runs; per
-condition, how many planner pairs a paired comparison separates. Run from the repository root:
+of everyone within 15 m, lock-step computation): the tracks (``perception.mode`` visible,
+noisy, or from_scan, built from the scan alone; docs/perception.md), the compute latency
+(``fixed:0.1``, ``fixed:0.3``; docs/evaluator.md "Perception and compute latency"), or both.
+Fixed latencies, not measured ones, so that every run repeats bit for bit and the table
+rebuilds from its stored runs. Lobby at 55 pedestrians, global plan, seeds 100-102 of 20 goals:
+the runs of the difficulty table's default level (``pedsim``), which are the ground-truth
+lock-step condition here and are read from its store (experiments/results/difficulty/lobby_55/,
+run there if missing), so every condition pairs with them on the same crowds. Per condition
+and planner: both success rates, failures, time to goal, and the paired difference in own
+success against the ground-truth lock-step runs; per condition, how many planner pairs a paired
+comparison separates. Run from the repository root:
 
     python experiments/robustness.py [--workers 2] [--conditions visible,noisy] [--planners ...]
 
@@ -19,8 +20,9 @@ condition and planner the tables are written to
 experiments/results/robustness{,_summary,_pairs}.{md,csv}, otherwise only the runs are made.
 Cost (this machine's figures from the difficulty runs, one worker): about 19 minutes per seed
 for a lock-step or 0.1 s condition of all seven planners (PRIEST 11, CrowdSurfer 6), about 7
-for a 0.3 s one (the planners are called every third tick): about 3.6 CPU-hours for the five
-new conditions on three seeds, under 2 hours with ``--workers 2``.
+for a 0.3 s one (the planners are called every third tick): about 4.5 CPU-hours for the six
+new conditions on three seeds, about 2.5 hours with ``--workers 2`` on an otherwise idle
+two-core machine.
 """
 
 import sys
@@ -50,11 +52,13 @@ CONDITIONS = {
     BASELINE: ({}, "none"),
     "visible": ({"perception": {"mode": "visible"}}, "none"),
     "noisy": ({"perception": {"mode": "noisy"}}, "none"),
+    "from scan": ({"perception": {"mode": "from_scan"}}, "none"),
     "latency 0.1 s": ({}, "fixed:0.1"),
     "latency 0.3 s": ({}, "fixed:0.3"),
     "noisy + 0.3 s": ({"perception": {"mode": "noisy"}}, "fixed:0.3"),
 }
 KEYS = {"ground truth": "ground_truth", "visible": "visible", "noisy": "noisy",
+        "from scan": "from_scan",
         "latency 0.1 s": "latency_0.1", "latency 0.3 s": "latency_0.3",
         "noisy + 0.3 s": "noisy_latency_0.3"}  # fmt: skip
 VARY = ("sim_overrides", "latency")  # what a condition changes against the ground-truth runs
@@ -132,7 +136,8 @@ def tables(results: dict) -> str:
         f"{GRID.goals} goals; the "
         "ground-truth condition is the difficulty table's pedsim runs. visible: only the people "
         "the lidar sees (3 beams on their disc); noisy: visible's, 10 % missed per frame, 0.1 m "
-        "position noise, velocities fitted over 5 frames, 1 % identity switches per frame "
+        "position noise, velocities fitted over 5 frames, 1 % identity switches per frame; from "
+        "scan: tracks clustered from the scan off the prior map, no ground truth "
         "(docs/perception.md). latency S: each command takes effect S seconds after the "
         "observation it was decided from, the previous one holding, and the planner is called "
         f"again once it has (docs/evaluator.md). {SUCCESS_NOTES} {VERDICT_NOTES} Δ vs ground "

@@ -22,6 +22,7 @@ from crowdnav_bench.sim.config import SimConfig, config_to_dict, replace_nested
 from crowdnav_bench.sim.global_planner import GlobalPlanner, path_length, straight_line
 from crowdnav_bench.sim.perception import Tracker
 from crowdnav_bench.sim.robot import clip_command
+from crowdnav_bench.sim.scan_tracker import ScanTracker
 from crowdnav_bench.sim.simulator import Simulator
 from crowdnav_bench.world.geometry import obstacle_geometry, static_geometry
 from crowdnav_bench.world.grid import FreeSpace
@@ -96,8 +97,9 @@ class CrowdNavEnv(gym.Env):
     * ``pedestrians`` (max_tracked, 4): ground-truth tracks [x, y, vx, vy] within the tracking
       radius, nearest first; velocities are world velocities rotated into the robot frame.
       ``sim_config={"perception": {"mode": "visible"}}`` (or ``"noisy"``) reports only the
-      people the lidar sees (and, noisy, with a tracker's errors): docs/perception.md. Each
-      row's track id is then in ``env.track_ids``.
+      people the lidar sees (and, noisy, with a tracker's errors); ``"from_scan"`` builds the
+      tracks from the scan and the prior map alone: docs/perception.md. Each row's track id is
+      then in ``env.track_ids``.
     * ``pedestrians_mask`` (max_tracked,): 1 for valid rows.
     * ``goal`` (2,): the trial goal.
     * ``path`` (path_points, 2): the next points of the global path, ``path_spacing`` apart;
@@ -243,7 +245,7 @@ class CrowdNavEnv(gym.Env):
         self.time_limit = 0.0
         self._prev_goal_dist = 0.0
         # docs/perception.md: None for ground_truth, whose tracks are Simulator.pedestrian_tracks
-        self.tracker = None if cfg.perception.mode == "ground_truth" else _tracker(cfg)
+        self.tracker = None if cfg.perception.mode == "ground_truth" else _tracker(cfg, self.world)
         self.track_ids = np.full(cfg.max_tracked, -1, dtype=np.int64)
         self.latency = parse_latency(latency)
         self.actuation = (
@@ -439,6 +441,10 @@ class CrowdNavEnv(gym.Env):
         scan = None
         if self.tracker is None:
             tracks, mask = sim.pedestrian_tracks()
+        elif isinstance(self.tracker, ScanTracker):  # the scan, the pose and the map alone
+            scan = sim.scan(self.np_random)
+            tracks, mask = self.tracker.observe(sim.time, (robot.x, robot.y, robot.yaw), scan)
+            self.track_ids = self.tracker.ids.copy()
         else:
             scan, hits = sim.scan_hits(self.np_random)
             tracks, mask = self.tracker.observe(
@@ -535,7 +541,10 @@ def _info_keys(keys: Iterable[str] | None) -> tuple[str, ...]:
 PERCEPTION_STREAM = 0x70657263  # "perc": the noisy tracker's stream of the episode seed
 
 
-def _tracker(cfg: SimConfig) -> Tracker:
+def _tracker(cfg: SimConfig, world: World) -> Tracker | ScanTracker:
+    if cfg.perception.mode == "from_scan":
+        return ScanTracker(cfg.perception, cfg.lidar, world, cfg.crowd.radius,
+                           cfg.tracking_radius, cfg.max_tracked)  # fmt: skip
     return Tracker(cfg.perception, cfg.tracking_radius, cfg.max_tracked)
 
 

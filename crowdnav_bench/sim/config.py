@@ -101,7 +101,7 @@ class CrowdConfig:
 
 
 # What the observation's pedestrian tracks are built from (docs/perception.md).
-PERCEPTION_MODES = ("ground_truth", "visible", "noisy")
+PERCEPTION_MODES = ("ground_truth", "visible", "noisy", "from_scan")
 
 
 @dataclass(frozen=True)
@@ -110,7 +110,7 @@ class PerceptionConfig:
     source. ``ground_truth`` (default) is every pedestrian within the tracking radius, as
     before this setting existed; the other fields only act in the other modes."""
 
-    mode: str = "ground_truth"  # ground_truth | visible | noisy
+    mode: str = "ground_truth"  # ground_truth | visible | noisy | from_scan
     # beams whose first hit is a person's disc for the person to be detected: leg_tracker's
     # min_points_per_cluster (angusleigh/leg_tracker, the CrowdSurfer authors' fork's tracker)
     min_beams: int = 3
@@ -127,6 +127,13 @@ class PerceptionConfig:
     # detected person within switch_radius (or, with none there, to a new id)
     switch_rate: float = 0.01
     switch_radius: float = 1.0  # m: leg_detector's max_track_jump
+    # from_scan: m between neighbouring scan points of one cluster: leg_tracker's
+    # cluster_dist_euclid
+    cluster_distance: float = 0.13
+    # from_scan: m, the widest cluster taken for a person: leg_tracker's max_leg_pairing_dist
+    max_width: float = 0.8
+    # from_scan: m from the prior map's walls and obstacles within which scan points are the map
+    map_margin: float = 0.1
 
     def __post_init__(self):
         if self.mode not in PERCEPTION_MODES:
@@ -141,6 +148,9 @@ class PerceptionConfig:
             ("miss_rate", 0.0 <= self.miss_rate < 1.0, "0 <= rate < 1"),
             ("switch_rate", 0.0 <= self.switch_rate <= 1.0, "0..1"),
             ("switch_radius", 0.0 < self.switch_radius <= 10.0, "> 0 and <= 10 m"),
+            ("cluster_distance", 0.0 < self.cluster_distance <= 2.0, "> 0 and <= 2 m"),
+            ("max_width", 0.0 < self.max_width <= 5.0, "> 0 and <= 5 m"),
+            ("map_margin", 0.0 <= self.map_margin <= 1.0, "0..1 m"),
         )
         for name, ok, allowed in checks:
             if not ok:

@@ -1,7 +1,8 @@
 """Pedestrian tracks as a robot's people tracker would give them (docs/perception.md).
 
 `Tracker` turns the simulator's crowd and one lidar scan into the observation's tracks for the
-perception modes other than ``ground_truth`` (which is `Simulator.pedestrian_tracks`, untouched):
+modes ``visible`` and ``noisy`` (``ground_truth`` is `Simulator.pedestrian_tracks`, untouched;
+``from_scan`` is `crowdnav_bench.sim.scan_tracker`, which reads no ground truth):
 
 * ``visible``: a person is detected when at least ``min_beams`` beams of this scan hit their
   disc first (`Lidar.scan_hits` says which body each beam met), so a person behind a wall, an
@@ -103,7 +104,7 @@ class Tracker:
                 past = self.history.setdefault(track, [])
                 past.append((time, px, py))
                 del past[: -cfg.velocity_window]
-                vx, vy = _fitted_velocity(past)
+                vx, vy = fitted_velocity(past)
             else:
                 vx, vy = float(speed[k, 0]), float(speed[k, 1])
             rows.append((track, px, py, vx, vy))
@@ -153,32 +154,37 @@ class Tracker:
                 self.track_of[k], self.track_of[best] = self.track_of[best], self.track_of[k]
 
     def _frame(self, rows: list, x: float, y: float, yaw: float):
-        """Rows in the robot frame (the rotation of `Simulator.pedestrian_tracks`), nearest
-        first (a stable sort), within the tracking radius, at most ``max_tracked``."""
-        m = self.max_tracked
-        tracks = np.zeros((m, 4), dtype=np.float32)
-        mask = np.zeros(m, dtype=np.float32)
-        self.ids = np.full(m, -1, dtype=np.int64)
-        c, s = math.cos(yaw), math.sin(yaw)
-        rel = []
-        for track, px, py, vx, vy in rows:
-            dx, dy = px - x, py - y
-            rx, ry = c * dx + s * dy, -s * dx + c * dy
-            rel.append((math.hypot(rx, ry), track, rx, ry, c * vx + s * vy, -s * vx + c * vy))
-        rel.sort(key=lambda r: r[0])  # stable: ties keep the person order
-        k = 0
-        for dist, track, rx, ry, rvx, rvy in rel:
-            if k == m:
-                break
-            if dist <= self.radius:
-                tracks[k] = (rx, ry, rvx, rvy)
-                mask[k] = 1.0
-                self.ids[k] = track
-                k += 1
+        tracks, mask, self.ids = robot_frame(rows, x, y, yaw, self.radius, self.max_tracked)
         return tracks, mask
 
 
-def _fitted_velocity(past: list[tuple[float, float, float]]) -> tuple[float, float]:
+def robot_frame(rows: list, x: float, y: float, yaw: float, radius: float, m: int):
+    """Rows (track id, world x, y, vx, vy) in the robot frame (the rotation of
+    `Simulator.pedestrian_tracks`), nearest first (a stable sort), within ``radius``, at most
+    ``m``: (tracks (m, 4) float32, mask (m,), ids (m,), -1 for empty rows)."""
+    tracks = np.zeros((m, 4), dtype=np.float32)
+    mask = np.zeros(m, dtype=np.float32)
+    ids = np.full(m, -1, dtype=np.int64)
+    c, s = math.cos(yaw), math.sin(yaw)
+    rel = []
+    for track, px, py, vx, vy in rows:
+        dx, dy = px - x, py - y
+        rx, ry = c * dx + s * dy, -s * dx + c * dy
+        rel.append((math.hypot(rx, ry), track, rx, ry, c * vx + s * vy, -s * vx + c * vy))
+    rel.sort(key=lambda r: r[0])  # stable: ties keep the row order
+    k = 0
+    for dist, track, rx, ry, rvx, rvy in rel:
+        if k == m:
+            break
+        if dist <= radius:
+            tracks[k] = (rx, ry, rvx, rvy)
+            mask[k] = 1.0
+            ids[k] = track
+            k += 1
+    return tracks, mask, ids
+
+
+def fitted_velocity(past: list[tuple[float, float, float]]) -> tuple[float, float]:
     """The slope of the least-squares line through a track's (t, x, y) samples; 0 with one."""
     n = len(past)
     if n < 2:

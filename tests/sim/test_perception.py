@@ -11,6 +11,7 @@ from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 from crowdnav_bench.sim.config import LidarConfig, PerceptionConfig, SimConfig, replace_nested
 from crowdnav_bench.sim.lidar import Lidar, cast_scan
 from crowdnav_bench.sim.perception import Tracker
+from crowdnav_bench.sim.scan_tracker import ScanTracker
 from crowdnav_bench.world.geometry import static_geometry
 from crowdnav_bench.world.schema import Wall
 
@@ -198,3 +199,72 @@ def test_visible_tracks_fewer_people_than_ground_truth_in_lobby():
 def test_bad_perception_settings_are_named(setting, value, message):
     with pytest.raises(ValueError, match=message):
         replace_nested(SimConfig(), perception={setting: value})
+
+
+# ----------------------------------------------------------------------------- from_scan
+def scan_scene(people, walls=(), robot=(2.0, 10.0, 0.0), obstacles=()):
+    """A 20 m room with the given inner walls, the scan of ``people`` from ``robot``, and a
+    from_scan tracker on the room's map."""
+    world = room(size=20.0, walls=walls, obstacles=obstacles)
+    geometry = static_geometry(world, include_unmapped=True)
+    scanner = Lidar(LidarConfig(), geometry.edges, geometry.discs, 0.3)
+    pos = np.array(people, dtype=float).reshape(-1, 2)
+    tracker = ScanTracker(PerceptionConfig(mode="from_scan"), LidarConfig(), world, 0.3, 15.0, 32)
+    return tracker, scanner.scan(robot, pos), robot
+
+
+def world_rows(tracks, mask, robot):
+    c, s = math.cos(robot[2]), math.sin(robot[2])
+    return [(robot[0] + c * x - s * y, robot[1] + s * x + c * y) for x, y, *_ in tracks[mask > 0]]
+
+
+def test_from_scan_finds_a_person_in_the_open_and_no_one_in_the_walls():
+    tracker, ranges, robot = scan_scene([(8.0, 10.0)])
+    found = world_rows(*tracker.observe(0.0, robot, ranges), robot)
+    assert len(found) == 1 and math.dist(found[0], (8.0, 10.0)) < 0.02
+    tracker, ranges, robot = scan_scene([])  # walls all round, inside the 15 m radius
+    assert world_rows(*tracker.observe(0.0, robot, ranges), robot) == []
+
+
+def test_from_scan_misses_the_hidden_and_separates_neighbours():
+    wall = Wall(((6.0, 8.5), (6.0, 11.5)), 0.2)
+    tracker, ranges, robot = scan_scene([(9.0, 10.0), (5.0, 14.0)], walls=(wall,))
+    found = world_rows(*tracker.observe(0.0, robot, ranges), robot)
+    assert len(found) == 1 and math.dist(found[0], (5.0, 14.0)) < 0.05
+    tracker, ranges, robot = scan_scene([(8.0, 9.2), (8.0, 10.8)])  # 1.6 m apart
+    found = sorted(world_rows(*tracker.observe(0.0, robot, ranges), robot))
+    assert len(found) == 2 and math.dist(found[0], (8.0, 9.2)) < 0.05
+
+
+def test_from_scan_tracks_keep_their_ids_and_fit_velocities():
+    world = room(size=20.0)
+    geometry = static_geometry(world)
+    scanner = Lidar(LidarConfig(), geometry.edges, geometry.discs, 0.3)
+    tracker = ScanTracker(PerceptionConfig(mode="from_scan"), LidarConfig(), world, 0.3, 15.0, 32)
+    robot, ids, vel = (2.0, 10.0, 0.0), [], []
+    for k in range(8):
+        t = round(0.1 * k, 9)
+        person = np.array([[8.0, 8.0 + 1.0 * t]])  # walking +y at 1 m/s
+        if k in (4, 5):  # gone for two frames (0.2 s, within the 0.5 s gap)
+            person = np.zeros((0, 2))
+        tracks, mask = tracker.observe(t, robot, scanner.scan(robot, person))
+        ids.append(int(tracker.ids[0]))
+        vel.append(float(tracks[0, 3]) if mask[0] else None)
+    assert ids[:4] == [0, 0, 0, 0] and ids[4:6] == [-1, -1] and ids[6:] == [0, 0]
+    assert vel[3] == pytest.approx(1.0, abs=0.05) and vel[7] == pytest.approx(1.0, abs=0.05)
+
+
+def test_from_scan_in_the_env_tracks_people_and_repeats():
+    def rollout():
+        env = CrowdNavEnv(world="lobby", num_pedestrians=55,
+                          sim_config={"perception": {"mode": "from_scan"}})  # fmt: skip
+        obs, _ = env.reset(seed=4)
+        out = []
+        for _ in range(20):
+            out.append(obs["pedestrians"].tobytes() + obs["pedestrians_mask"].tobytes())
+            obs, *_ = env.step((0.3, 0.0))
+        return out, env
+
+    first, env = rollout()
+    assert first == rollout()[0]
+    assert isinstance(env.tracker, ScanTracker) and sum(env.track_ids >= 0) > 0
