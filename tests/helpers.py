@@ -62,3 +62,19 @@ def rollout_digest(env_id: str, seed: int = 7, steps: int = 200, **env_kwargs) -
             obs, info = env.reset()
     env.close()
     return h.hexdigest()
+
+
+def check_env_both(env_id: str) -> None:
+    """gymnasium's and stable-baselines3's env checkers on one registered id."""
+    import warnings
+
+    import gymnasium as gym
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    env = gym.make(env_id, render_mode="rgb_array")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # advice on action scaling / obs shapes
+        check_env(env.unwrapped)
+        sb3_check_env(env.unwrapped)
+    env.close()

@@ -163,13 +163,7 @@ def iter_run(spec: RunSpec, planner=None, recorder=None) -> Iterator[dict[str, A
                     if "start" in options:
                         wait_until_clear(env, options["start"])
                     obs, info = env.reset(options=options)
-                if recorder is not None:
-                    recorder.trial_start(env, i)
-                seed = trial_seed(spec.seed, i)
-                record = run_trial(env, planner, obs, info, seed, spec.step_deadline, recorder)
-                record.update(type="trial", run_id=spec.run_id, trial=i)
-                if recorder is not None:
-                    recorder.trial_end(i, record)
+                record = _numbered_trial(spec, i, env, planner, obs, info, recorder)
                 trials.append(record)
                 yield record
                 options = {"goal": route[(i + 1) % len(route)], "keep_crowd": True}
@@ -201,12 +195,7 @@ def _interaction_run(spec: RunSpec, env, planner, recorder) -> Iterator[dict[str
                 recorder.time_offset = sum(t["time"] + env.cfg.control_period for t in trials)
                 if not i:
                     recorder.begin_run(env, {"run_id": spec.run_id, **spec.to_dict()})
-                recorder.trial_start(env, i)
-            seed = trial_seed(spec.seed, i)
-            record = run_trial(env, planner, obs, info, seed, spec.step_deadline, recorder)
-            record.update(type="trial", run_id=spec.run_id, trial=i)
-            if recorder is not None:
-                recorder.trial_end(i, record)
+            record = _numbered_trial(spec, i, env, planner, obs, info, recorder)
             trials.append(record)
             yield record
         run = run_record(spec, env, planner, trials, time.perf_counter() - began)
@@ -220,6 +209,18 @@ def _interaction_run(spec: RunSpec, env, planner, recorder) -> Iterator[dict[str
 
 CLEAR_GAP = 0.3  # m between the robot's disc and any pedestrian's at a restart spot
 CLEAR_WAIT = 5.0  # s of crowd time the robot waits, parked, for its restart spot to clear
+
+
+def _numbered_trial(spec: RunSpec, i: int, env, planner, obs, info, recorder) -> dict[str, Any]:
+    """Trial ``i`` of a run from the env as reset for it: driven, recorded, numbered."""
+    if recorder is not None:
+        recorder.trial_start(env, i)
+    record = run_trial(env, planner, obs, info, trial_seed(spec.seed, i), spec.step_deadline,
+                       recorder)  # fmt: skip
+    record.update(type="trial", run_id=spec.run_id, trial=i)
+    if recorder is not None:
+        recorder.trial_end(i, record)
+    return record
 
 
 def wait_until_clear(env, spot: tuple[float, float, float]) -> float:

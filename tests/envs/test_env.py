@@ -3,13 +3,12 @@
 import multiprocessing as mp
 import subprocess
 import sys
-import warnings
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from helpers import rollout_digest
+from helpers import check_env_both, rollout_digest
 
 import crowdnav_bench
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
@@ -43,15 +42,7 @@ def test_make_with_module_prefix_in_a_fresh_interpreter():
 
 @pytest.mark.parametrize("env_id", IDS)
 def test_gymnasium_and_sb3_env_checkers(env_id):
-    from gymnasium.utils.env_checker import check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
-    env = gym.make(env_id, render_mode="rgb_array")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)  # advice on action scaling / obs shapes
-        check_env(env.unwrapped)
-        sb3_check_env(env.unwrapped)
-    env.close()
+    check_env_both(env_id)
 
 
 @pytest.mark.parametrize("env_id", IDS)

@@ -5,12 +5,10 @@ and quick (a check and a 200-step rollout take well under a second), so every su
 the same checks here without slowing the suite down.
 """
 
-import warnings
-
 import gymnasium as gym
 import numpy as np
 import pytest
-from helpers import rollout_digest
+from helpers import check_env_both, rollout_digest
 
 import crowdnav_bench
 from crowdnav_bench.envs.registration import SUITE_IDS, gym_id
@@ -32,15 +30,7 @@ def test_suite_ids_are_registered_beside_the_six_worlds():
 
 @pytest.mark.parametrize("env_id", IDS)
 def test_checkers_and_same_seed_rollout(env_id):
-    from gymnasium.utils.env_checker import check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
-    env = gym.make(env_id, render_mode="rgb_array")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)  # advice on action scaling / obs shapes
-        check_env(env.unwrapped)
-        sb3_check_env(env.unwrapped)
-    env.close()
+    check_env_both(env_id)
     assert rollout_digest(env_id) == rollout_digest(env_id)
 
 
