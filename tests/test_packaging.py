@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 CODE = """
@@ -43,6 +45,8 @@ def test_imports_from_outside_the_checkout(tmp_path):
 
 LIGHT = """
 import sys
+
+import pytest
 
 import gymnasium as gym
 
@@ -109,6 +113,8 @@ def test_the_checkout_is_a_working_tree_from_its_root():
 # install gives when Python starts in the repository root.
 SHADOWED = """
 import sys
+
+import pytest
 sys.meta_path[:] = [f for f in sys.meta_path
                     if not getattr(f, "__module__", "").startswith("__editable__")]
 from crowdnav_bench.planning import make_planner
@@ -159,3 +165,12 @@ def test_repository_paths_do_not_depend_on_the_working_directory(tmp_path, monke
     else:
         assert root == ROOT and repo_path("data", "x") == ROOT / "data" / "x"
         assert Path(VqvaeSettings().data) == ROOT / "data" / "crowdsurfer_oracle"
+
+
+@pytest.mark.parametrize("script", ["scripts/render_worlds.py", "experiments/table3_ablation.py"])
+def test_a_tool_and_an_experiment_answer_help_from_the_repository_root(script):
+    """What a newcomer runs first, from the root of a checkout: both start and print usage."""
+    out = subprocess.run([sys.executable, script, "--help"], cwd=ROOT, capture_output=True,
+                         text=True, timeout=120)  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith("usage:"), out.stdout
