@@ -18,7 +18,7 @@
 # 55 pedestrians without the global plan, each candidate paired against the shipped weights.
 # Without the plan because with it the shipped weights already succeed in 97-100 % of the
 # experiments' trials there, too close to the ceiling to tell candidates apart; without it they
-# reach 46-93 % (README, Table 1).
+# reach 46-93 % (docs/results.md, Table 1).
 #
 # VQ_ARGS, PIXELCNN_ARGS and EVAL_ARGS add arguments to each step (a single-valued option given
 # again overrides; crowdnav-eval's --world and --peds add values instead). A smoke run of the

@@ -144,7 +144,7 @@ class CrowdNavEnv(gym.Env):
     vectorised RL training, where ``gym.make_vec(..., vectorization_mode="async")`` pickles
     every worker's info each step and merges it key by key in the parent process:
     ``info_keys=("outcome",)`` keeps what a success rate needs and cuts that parent work
-    (README, Speed).
+    (docs/performance.md).
 
     ## Arguments
     * ``world``: built-in name (lobby, cumberland, freiburg, autolab, square, hospital, or an

@@ -1,7 +1,7 @@
 """The platform fingerprint stored with every sweep: what could make numbers differ by machine.
 
 The benchmark's arithmetic is written so that results do not depend on the CPU's vector kernels
-(README, "Same seed, same result on any machine"), but a results file should still say where it
+(docs/reproducibility.md), but a results file should still say where it
 was measured: the CPU and its instruction sets, numpy's BLAS and the core type it picked, the
 versions of numpy, torch and numba and the kernels torch and numba target. ``--resume`` compares
 it, so a sweep is never finished on another platform without being asked to.

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Table 3's cell (Cumberland, 35 pedestrians, global plan, 5 seeds x 20 goals) with the `pedsim`
-# reaction instead of the default `attentive` crowd: PRIEST at 2, 10 and 12 iterations and
-# CrowdSurfer, then CrowdSurfer paired against each. With the default crowd every planner sits at
-# 0.94-0.99 there (experiments/table3_ablation.py), too close to the ceiling to rank them.
+# reaction instead of the `attentive` crowd of env v1 (then the default): PRIEST at 2, 10 and 12
+# iterations and CrowdSurfer, then CrowdSurfer paired against each. With that crowd every planner
+# sat at 0.94-0.99 there, too close to the ceiling to rank them. (An investigation from before the
+# standard env v0 made `pedsim` the default: experiments/table3_ablation.py now runs it.)
 #
 #     bash experiments/investigations/table3_pedsim.sh   # from anywhere, after the README's set-up
 #
