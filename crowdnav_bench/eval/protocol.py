@@ -283,12 +283,9 @@ def _run_trial(env, planner, obs, meter: TrialMeter, seed, step_deadline, record
         except (Exception, DeadlineExceeded) as exc:  # noqa: BLE001
             return meter.record("planner_error", env.trial_time, _failure(exc, "act"))
         obs, _, terminated, truncated, info = env.step(command)
-        meter.step(info["pose"], info["min_pedestrian_distance"], elapsed, info["contacts"])
-        meter.social.step_env(env)
-        if recorder is not None:
-            recorder.log_step(env, obs, info, getattr(planner, "debug", None), elapsed)
-        if terminated or truncated:
-            return meter.record(info["outcome"], info["trial_time"], None)
+        if ended := _measured(env, planner, obs, info, meter, recorder, elapsed,
+                              terminated or truncated):  # fmt: skip
+            return ended
 
 
 def _run_late(env, planner, obs, meter: TrialMeter, step_deadline, recorder, late):
@@ -307,12 +304,19 @@ def _run_late(env, planner, obs, meter: TrialMeter, step_deadline, recorder, lat
                 return meter.record("planner_error", env.trial_time, _failure(exc, "act"))
             env.decide(command, late.next(elapsed))
         obs, _, terminated, truncated, info = env.tick()
-        meter.step(info["pose"], info["min_pedestrian_distance"], elapsed, info["contacts"])
-        meter.social.step_env(env)
-        if recorder is not None:
-            recorder.log_step(env, obs, info, getattr(planner, "debug", None), elapsed)
-        if terminated or truncated:
-            return meter.record(info["outcome"], info["trial_time"], None)
+        if ended := _measured(env, planner, obs, info, meter, recorder, elapsed,
+                              terminated or truncated):  # fmt: skip
+            return ended
+
+
+def _measured(env, planner, obs, info, meter: TrialMeter, recorder, elapsed, done: bool):
+    """One control period's step into the meters and the recording; the trial's record once
+    it is ``done``, else None."""
+    meter.step(info["pose"], info["min_pedestrian_distance"], elapsed, info["contacts"])
+    meter.social.step_env(env)
+    if recorder is not None:
+        recorder.log_step(env, obs, info, getattr(planner, "debug", None), elapsed)
+    return meter.record(info["outcome"], info["trial_time"], None) if done else None
 
 
 def _call(method, argument, name: str, seconds: float | None):
