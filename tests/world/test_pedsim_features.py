@@ -16,7 +16,7 @@ import pytest
 
 import crowdnav_bench.envs  # noqa: F401  (registers the env ids)
 from crowdnav_bench.envs.crowd_nav_env import resolve_world
-from crowdnav_bench.eval.cli import UsageError, _check_world
+from crowdnav_bench.eval.cli_checks import UsageError, check_world
 from crowdnav_bench.sim.simulator import Simulator
 from crowdnav_bench.world.geometry import signed_distance, static_geometry
 from crowdnav_bench.world.loader import WorldFileError, load_world, save_world
@@ -189,11 +189,11 @@ def test_xml_worlds_load_through_every_entry_point(tmp_path, monkeypatch):
     env.close()
     # crowdnav-eval --world: a bare file name in the working directory is a path too.
     monkeypatch.chdir(PEDSIM)
-    _check_world("queue.xml", {"goals": 2, "peds": [4]})
+    check_world("queue.xml", {"goals": 2, "peds": [4]})
     with pytest.raises(UsageError, match="goals 9"):
-        _check_world("queue.xml", {"goals": 9, "peds": [4]})
+        check_world("queue.xml", {"goals": 9, "peds": [4]})
     with pytest.raises(UsageError, match="does not exist"):
-        _check_world("missing.xml", {"goals": 1, "peds": [4]})
+        check_world("missing.xml", {"goals": 1, "peds": [4]})
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
