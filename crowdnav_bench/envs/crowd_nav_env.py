@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import math
 import os
 import time
@@ -14,19 +13,23 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from crowdnav_bench.envs.env_setup import (
+    build_sim_config,
+    make_tracker,
+    perception_rng,
+    planning_parts,
+    resolve_world,
+)
 from crowdnav_bench.envs.latency import Actuation, parse_latency, step_with_latency
 from crowdnav_bench.envs.path_ahead import PathAhead
 from crowdnav_bench.envs.render import TopDownRenderer
-from crowdnav_bench.envs.versions import STANDARD_VERSION, EnvVersion, env_version
-from crowdnav_bench.sim.config import SimConfig, config_to_dict, replace_nested
-from crowdnav_bench.sim.global_planner import GlobalPlanner, path_length, straight_line
-from crowdnav_bench.sim.perception import Tracker
+from crowdnav_bench.envs.versions import STANDARD_VERSION, env_version
+from crowdnav_bench.sim.config import SimConfig, config_to_dict
+from crowdnav_bench.sim.global_planner import path_length, straight_line
 from crowdnav_bench.sim.robot import clip_command
 from crowdnav_bench.sim.scan_tracker import ScanTracker
 from crowdnav_bench.sim.simulator import Simulator
 from crowdnav_bench.world.geometry import obstacle_geometry, static_geometry
-from crowdnav_bench.world.grid import FreeSpace
-from crowdnav_bench.world.loader import load_world
 from crowdnav_bench.world.schema import Pose, World
 
 PED_SPEED_BOUND = 5.0  # m/s; observed velocities are clipped to this (contacts can exceed v0)
@@ -52,31 +55,6 @@ class RewardConfig:
     goal: float = 10.0
     collision: float = -10.0
     time: float = -0.01  # per control step
-
-
-@functools.lru_cache(maxsize=32)
-def _builtin_world(name: str) -> World:
-    return load_world(name)
-
-
-@functools.lru_cache(maxsize=16)
-def _planning_parts(
-    world: World, robot_radius: float, search: str
-) -> tuple[GlobalPlanner, FreeSpace]:
-    """Prior-map planner and start/goal sampler of a world, shared by envs in one process."""
-    planner = GlobalPlanner(world, robot_radius, search=search)
-    return planner, FreeSpace(world, robot_radius, clearance=0.5)
-
-
-def resolve_world(world: str | os.PathLike | World) -> World:
-    """A `World` from a built-in name, a world-file path (a ``.xml`` one is a PEDSIM scenario,
-    imported with the importer's defaults) or a `World` itself."""
-    if isinstance(world, World):
-        return world
-    suffixes = (".yaml", ".yml", ".xml")
-    if isinstance(world, str) and os.sep not in world and not world.lower().endswith(suffixes):
-        return _builtin_world(world.lower())
-    return load_world(world)
 
 
 class CrowdNavEnv(gym.Env):
@@ -215,7 +193,7 @@ class CrowdNavEnv(gym.Env):
         latency: str | None = None,
     ):
         self.version = env_version(version)
-        cfg = _sim_config(sim_config, control_period, self.version)
+        cfg = build_sim_config(sim_config, control_period, self.version)
         global_search = global_search or self.version.global_search
         self.info_keys = _info_keys(info_keys)
         if render_mode not in (None, "rgb_array"):
@@ -234,7 +212,7 @@ class CrowdNavEnv(gym.Env):
         self.reward_cfg = reward or RewardConfig()
         self.render_mode = render_mode
         self.sim = Simulator(self.world, cfg, self.num_pedestrians, self.changed_map)
-        self.planner, self.free_space = _planning_parts(self.world, cfg.robot.radius, global_search)
+        self.planner, self.free_space = planning_parts(self.world, cfg.robot.radius, global_search)
         self._renderer: TopDownRenderer | None = None
         self._build_spaces()
         self._path: PathAhead | None = None
@@ -245,7 +223,8 @@ class CrowdNavEnv(gym.Env):
         self.time_limit = 0.0
         self._prev_goal_dist = 0.0
         # docs/perception.md: None for ground_truth, whose tracks are Simulator.pedestrian_tracks
-        self.tracker = None if cfg.perception.mode == "ground_truth" else _tracker(cfg, self.world)
+        ground_truth = cfg.perception.mode == "ground_truth"
+        self.tracker = None if ground_truth else make_tracker(cfg, self.world)
         self.track_ids = np.full(cfg.max_tracked, -1, dtype=np.int64)
         self.latency = parse_latency(latency)
         self.actuation = (
@@ -328,7 +307,7 @@ class CrowdNavEnv(gym.Env):
         else:
             self.sim.reset(self.np_random, start)
         if self.tracker is not None and (not keep or start is not None):
-            self.tracker.reset(_perception_rng(self.np_random, seed, self.tracker.rng))
+            self.tracker.reset(perception_rng(self.np_random, seed, self.tracker.rng))
         if self.actuation is not None:
             self.actuation.reset()
         self._begin_trial(goal)
@@ -536,41 +515,3 @@ def _info_keys(keys: Iterable[str] | None) -> tuple[str, ...]:
         raise ValueError(f"unknown info key(s) {unknown}; known: {', '.join(INFO_KEYS)}")
     chosen = tuple(key for key in INFO_KEYS if key in wanted)
     return INFO_KEYS if chosen == INFO_KEYS else chosen
-
-
-PERCEPTION_STREAM = 0x70657263  # "perc": the noisy tracker's stream of the episode seed
-
-
-def _tracker(cfg: SimConfig, world: World) -> Tracker | ScanTracker:
-    if cfg.perception.mode == "from_scan":
-        return ScanTracker(cfg.perception, cfg.lidar, world, cfg.crowd.radius,
-                           cfg.tracking_radius, cfg.max_tracked)  # fmt: skip
-    return Tracker(cfg.perception, cfg.tracking_radius, cfg.max_tracked)
-
-
-def _perception_rng(np_random, seed: int | None, current):
-    """The noisy tracker's Generator: a stream of its own from the episode seed (so it leaves
-    the env's ``np_random`` alone), renewed on a seeded reset, kept otherwise."""
-    if seed is None and current is not None:
-        return None  # keep the running stream
-    entropy = np_random.bit_generator.seed_seq.entropy
-    return np.random.default_rng(np.random.SeedSequence([entropy, PERCEPTION_STREAM]))
-
-
-def _sim_config(
-    sim_config: SimConfig | dict | None, control_period: float | None, version: EnvVersion
-) -> SimConfig:
-    if isinstance(sim_config, SimConfig):
-        cfg = sim_config
-    else:
-        cfg = replace_nested(SimConfig(), crowd=dict(version.crowd))
-    if isinstance(sim_config, dict):
-        cfg = replace_nested(cfg, **sim_config)
-    elif sim_config is not None and not isinstance(sim_config, SimConfig):
-        raise TypeError(
-            f"sim_config must be a SimConfig or a dict, got {type(sim_config).__name__}"
-        )
-    if control_period is not None:
-        cfg = replace_nested(cfg, control_period=float(control_period))
-    cfg.substeps  # noqa: B018 - validates control_period against physics_dt early
-    return cfg
