@@ -32,7 +32,8 @@ from common import (
 from crowdnav_bench.world.loader import BUILTIN_WORLDS
 
 NAME = "all_worlds"
-GRID = Grid(worlds=list(BUILTIN_WORLDS), peds=[35, 55], modes=[GLOBAL])
+# env v1: the stored runs' env (attentive crowd); their rerun at the standard env v0 drops it.
+GRID = Grid(worlds=list(BUILTIN_WORLDS), peds=[35, 55], modes=[GLOBAL], env_version=1)
 VARIANTS = [
     Variant("blind", "blind"),
     Variant("pure pursuit", "pure_pursuit"),

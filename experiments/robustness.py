@@ -2,16 +2,18 @@
 
 Each condition changes one thing against the benchmark's idealised default (ground-truth tracks
 of everyone within 15 m, lock-step computation): the tracks (``perception.mode`` visible,
-noisy, or from_scan, built from the scan alone; docs/perception.md), the compute latency
-(``fixed:0.1``, ``fixed:0.3``; docs/evaluator.md "Perception and compute latency"), or both.
-Fixed latencies, not measured ones, so that every run repeats bit for bit and the table
-rebuilds from its stored runs. Lobby at 55 pedestrians, global plan, seeds 100-102 of 20 goals:
-the runs of the difficulty table's default level (``pedsim``), which are the ground-truth
-lock-step condition here and are read from its store (experiments/results/difficulty/lobby_55/,
-run there if missing), so every condition pairs with them on the same crowds. Per condition
-and planner: both success rates, failures, time to goal, and the paired difference in own
-success against the ground-truth lock-step runs; per condition, how many planner pairs a paired
-comparison separates. Run from the repository root:
+noisy, or from_scan, built from the scan alone; docs/perception.md) or the compute latency
+(``measured:3``, each planner call's own wall-clock time × 3, a robot computer's slowness
+against this machine; ``fixed:0.3``, the same 0.3 s for every planner; docs/evaluator.md
+"Perception and compute latency"). A ``measured`` run records its latencies, so its stored
+trials replay bit for bit (``crowdnav-eval --replay-latency``) though a fresh run differs with
+the machine's load: run it one process per core. Lobby at 55 pedestrians, global plan, seeds
+100-102 of 20 goals: the runs of the difficulty table's default level (``pedsim``), which are the
+ground-truth lock-step condition here and are read from its store
+(experiments/results/difficulty/lobby_55/, run there if missing), so every condition pairs with
+them on the same crowds. Per condition and planner: both success rates, failures, time to goal,
+and the paired difference in own success against the ground-truth lock-step runs; per condition,
+how many planner pairs a paired comparison separates. Run from the repository root:
 
     python experiments/robustness.py [--workers 2] [--conditions visible,noisy] [--planners ...]
 
@@ -19,10 +21,9 @@ comparison separates. Run from the repository root:
 condition and planner the tables are written to
 experiments/results/robustness{,_summary,_pairs}.{md,csv}, otherwise only the runs are made.
 Cost (this machine's figures from the difficulty runs, one worker): about 19 minutes per seed
-for a lock-step or 0.1 s condition of all seven planners (PRIEST 11, CrowdSurfer 6), about 7
-for a 0.3 s one (the planners are called every third tick): about 4.5 CPU-hours for the six
-new conditions on three seeds, about 2.5 hours with ``--workers 2`` on an otherwise idle
-two-core machine.
+for a lock-step or measured condition of all seven planners (PRIEST 11, CrowdSurfer 6), about 7
+for the 0.3 s one (the planners are called every third tick): about 4.2 CPU-hours for the five
+new conditions on three seeds.
 """
 
 import sys
@@ -38,6 +39,7 @@ from common import (
     failure_figures,
     parse_args,
     run_variant,
+    subset_option,
     success_figures,
     write_pairs,
     write_table,
@@ -53,14 +55,12 @@ CONDITIONS = {
     "visible": ({"perception": {"mode": "visible"}}, "none"),
     "noisy": ({"perception": {"mode": "noisy"}}, "none"),
     "from scan": ({"perception": {"mode": "from_scan"}}, "none"),
-    "latency 0.1 s": ({}, "fixed:0.1"),
+    "measured × 3": ({}, "measured:3"),
     "latency 0.3 s": ({}, "fixed:0.3"),
-    "noisy + 0.3 s": ({"perception": {"mode": "noisy"}}, "fixed:0.3"),
 }
 KEYS = {"ground truth": "ground_truth", "visible": "visible", "noisy": "noisy",
         "from scan": "from_scan",
-        "latency 0.1 s": "latency_0.1", "latency 0.3 s": "latency_0.3",
-        "noisy + 0.3 s": "noisy_latency_0.3"}  # fmt: skip
+        "measured × 3": "measured_3", "latency 0.3 s": "latency_0.3"}  # fmt: skip
 VARY = ("sim_overrides", "latency")  # what a condition changes against the ground-truth runs
 PLANNERS = {
     "blind": "blind", "pure pursuit": "pure_pursuit", "DWA": "dwa",
@@ -81,8 +81,8 @@ def variant(label: str, condition: str) -> tuple[str, Variant]:
 
 def main(argv=None) -> str:
     argv = list(sys.argv[1:] if argv is None else argv)
-    conditions, argv = _subset(argv, "--conditions", tuple(KEYS.values()))
-    planners, argv = _subset(argv, "--planners", tuple(PLANNERS.values()))
+    conditions, argv = subset_option(argv, "--conditions", tuple(KEYS.values()))
+    planners, argv = subset_option(argv, "--planners", tuple(PLANNERS.values()))
     args = parse_args(__doc__.splitlines()[0], argv)
     results = {}
     for condition, key in KEYS.items():
@@ -93,19 +93,6 @@ def main(argv=None) -> str:
     if len(results) < len(KEYS) * len(PLANNERS):
         return "part run; rerun without --conditions / --planners to write the tables"
     return tables(results)
-
-
-def _subset(argv: list[str], flag: str, choices: tuple[str, ...]) -> tuple[tuple, list[str]]:
-    """A comma-separated subset of ``choices`` after ``flag`` (all of them without it)."""
-    if flag not in argv:
-        return choices, argv
-    i = argv.index(flag)
-    wanted = tuple(x.strip() for x in argv[i + 1].split(",")) if i + 1 < len(argv) else ()
-    unknown = [x for x in wanted if x not in choices]
-    if not wanted or unknown:
-        sys.exit(f"{flag} takes a comma-separated list of: {', '.join(choices)}; "
-                 f"got {', '.join(unknown) or 'nothing'}")  # fmt: skip
-    return tuple(x for x in choices if x in wanted), argv[:i] + argv[i + 2 :]
 
 
 def tables(results: dict) -> str:
@@ -121,6 +108,7 @@ def tables(results: dict) -> str:
             rows.append({
                 "condition": condition, "planner": label, **success_figures(m),
                 **failure_figures(m), "time s": Figure.of(m["avg_time"], digits=1),
+                "compute ms": Figure.of(m["compute_median_ms"], digits=1),
                 **compare(got if base else None, base or got, CELL, "vs ground truth", VARY),
             })  # fmt: skip
             line[label] = Figure.of(m["success_rate"])
@@ -138,11 +126,13 @@ def tables(results: dict) -> str:
         "the lidar sees (3 beams on their disc); noisy: visible's, 10 % missed per frame, 0.1 m "
         "position noise, velocities fitted over 5 frames, 1 % identity switches per frame; from "
         "scan: tracks clustered from the scan off the prior map, no ground truth "
-        "(docs/perception.md). latency S: each command takes effect S seconds after the "
+        "(docs/perception.md). Latency: each command takes effect S seconds after the "
         "observation it was decided from, the previous one holding, and the planner is called "
-        f"again once it has (docs/evaluator.md). {SUCCESS_NOTES} {VERDICT_NOTES} Δ vs ground "
-        "truth: this condition's own success minus the ground-truth runs' of the same planner, "
-        "paired on the same seeds."
+        "again once it has (docs/evaluator.md); measured × 3: S is the call's own wall-clock "
+        "time on this machine × 3, recorded per call; latency 0.3 s: S = 0.3 s for every "
+        "planner; compute: the median planner call's wall-clock time. "
+        f"{SUCCESS_NOTES} {VERDICT_NOTES} Δ vs ground truth: this condition's own success "
+        "minus the ground-truth runs' of the same planner, paired on the same seeds."
     )
     head = write_table(f"{NAME}_summary", "Robustness: own success by condition", summary,
                        f"{notes} Pairs: of the 21 planner pairs, those a paired comparison on "

@@ -170,6 +170,32 @@ def test_difficulty_counts_separated_pairs_per_level(tmp_path, monkeypatch):
     assert "Env v0" in files["difficulty.md"]
 
 
+def test_table3_latency_pairs_each_budget_with_its_lock_step_runs(tmp_path, monkeypatch):
+    files = build("table3_latency", tmp_path, monkeypatch)
+    table = rows(files["table3_latency.md"])
+    assert [r["planner"] for r in table] == ["PRIEST 2 it", "PRIEST 10 it", "PRIEST 12 it",
+                                             "CrowdSurfer"]  # fmt: skip
+    # constructed rates do not depend on the latency: level against the lock-step runs
+    assert {r["own vs lock-step"] for r in table} == {"level"}
+    assert [r["own CrowdSurfer vs this"] for r in table] == ["ahead", "ahead", "ahead", "–"]
+    assert len(rows(files["table3_latency_pairs.md"])) == 6
+    assert "measured:3" in files["table3_latency.md"]
+
+
+def test_robustness_pairs_every_condition_with_ground_truth(tmp_path, monkeypatch):
+    files = build("robustness", tmp_path, monkeypatch)
+    robustness = script("robustness")
+    table = rows(files["robustness.md"])
+    assert len(table) == len(robustness.CONDITIONS) * 7
+    baseline = [r for r in table if r["condition"] == "ground truth"]
+    assert {r["own vs ground truth"] for r in baseline} == {"–"}
+    assert {r["own vs ground truth"] for r in table if r not in baseline} <= {"level"}
+    summary = rows(files["robustness_summary.md"])
+    assert [r["condition"] for r in summary] == list(robustness.CONDITIONS)
+    assert all(r["pairs separated"].endswith("of 21 pairs separated on own success")
+               for r in summary)  # fmt: skip
+
+
 def test_tables_rebuild_bit_for_bit(tmp_path, monkeypatch):
     first = build("table3_ablation", tmp_path / "a", monkeypatch)
     assert build("table3_ablation", tmp_path / "b", monkeypatch) == first
