@@ -27,6 +27,7 @@ DETERMINISTIC = (
     "table3_ablation",
     "all_worlds",
     "imported_scenarios",
+    "interaction_suite",
 )
 COMMITTED = [n for n in DETERMINISTIC if (RESULTS / f"{n}.md").exists()]
 
@@ -51,6 +52,7 @@ RERUN = [
     ("table2_changed_map", "crowdsurfer"),
     ("table2_changed_map", "drl_vo"),
     ("difficulty/lobby_55", "pure_pursuit_pedsim"),
+    ("interaction_suite", "pure_pursuit"),  # the suite's protocol of independent trials
 ]
 
 
