@@ -15,14 +15,12 @@ from common import GLOBAL, Grid, parse_args, run_variant
 
 NAME = "imported_scenarios"
 # Paths relative to the repository root, so the stored runs name the same world anywhere.
-# env v1: the stored runs' env (attentive crowd); their rerun at the standard env v0 drops it.
 GRID = Grid(
     worlds=["worlds/pedsim/social_contexts.xml", "worlds/pedsim/airport_activities.xml"],
     peds=[35],
     modes=[GLOBAL],
     seeds=5,
     goals=7,
-    env_version=1,
 )
 
 
