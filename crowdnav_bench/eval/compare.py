@@ -1,4 +1,4 @@
-"""Two result folders, paired seed by seed: which planner is ahead, at 95 %.
+"""Two result folders, paired seed by seed (one seed: trial by trial): which planner is ahead.
 
     crowdnav-compare OUT_A OUT_B [--metric spl,avg_time ...]
 
@@ -96,7 +96,10 @@ def _part(name: str, got: dict, rate: bool) -> str:
     text = f"{name} {got['a']:{f}} vs {got['b']:{f}}: {got['difference']:+{f}}"
     if got["lo"] is None:
         return text + " (one seed: no verdict)"
-    return text + f" [{got['lo']:+{f}}, {got['hi']:+{f}}] {got['verdict']}"
+    text += f" [{got['lo']:+{f}}, {got['hi']:+{f}}] {got['verdict']}"
+    if "trial_pairs" in got:
+        text += f" (one seed: {got['trial_pairs']} trials paired)"
+    return text
 
 
 def main(argv: Sequence[str] | None = None) -> int:

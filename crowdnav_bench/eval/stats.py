@@ -45,6 +45,21 @@ RATES = {
     "success_rate": ("successes", "success"),
     "paper_success_rate": ("paper_successes", "paper_success"),
 }
+# Run-level figures that one seed's runs can compare trial by trial: run key -> (the trial
+# record's key, whether the run figure totals its trials; otherwise it is the mean over the
+# trials with a value), as `crowdnav_bench.eval.metrics.run_summary` makes them.
+TRIAL_FIGURES = {
+    "spl": ("spl", False), "mean_min_time_to_collision": ("min_time_to_collision", False),
+    "mean_min_pedestrian_distance": ("min_pedestrian_distance", False),
+    "mean_acceleration": ("mean_acceleration", False), "mean_jerk": ("mean_jerk", False),
+    "mean_static_clearance": ("mean_static_clearance", False),
+    "personal_space_time": ("personal_space_time", True), "stalled_time": ("stalled_time", True),
+    "progress_failures": ("progress_failures", True),
+    "intimate_zone_time": ("intimate_zone_time", True),
+    "personal_zone_time": ("personal_zone_time", True),
+    "social_zone_time": ("social_zone_time", True),
+    "pedestrian_delay": ("pedestrian_delay", True),
+}  # fmt: skip
 # Spec fields two runs must share to be a pair (everything that shapes the task, not the planner).
 PAIRED_FIELDS = ("world", "peds", "global_plan", "changed_map", "goals", "goal_tolerance",
                  "time_limit", "sim_overrides", "env_version", "latency")  # fmt: skip
@@ -308,8 +323,13 @@ def paired_comparison(
     decides alone (``mcnemar`` is None then).
 
     For any other run-level figure: the mean over seeds of the per-seed difference, with the
-    hull of the paired bootstrap and a paired t-interval (verdict None with one seed);
-    ``higher_is_better=False`` turns the verdict round for figures where less is better.
+    hull of the paired bootstrap and a paired t-interval; ``higher_is_better=False`` turns the
+    verdict round for figures where less is better. With one seed (the interaction suite's
+    protocol, whose trials each meet a fresh crowd) a figure of `TRIAL_FIGURES` is compared
+    trial by trial instead: a paired t-interval over the trials where both planners have a
+    value, taken as independent as McNemar takes them for a rate (``trial_pairs`` says how
+    many; a, b and the difference are then over those trials). Other figures get no verdict
+    with one seed.
     """
     a, b = _by_seed(runs_a, "a"), _by_seed(runs_b, "b")
     seeds = _check_pairing(a, b, vary)
@@ -332,6 +352,10 @@ def paired_comparison(
             bounds.append((out["mcnemar"]["lo"], out["mcnemar"]["hi"]))
         lo = min(x[0] for x in bounds) if bounds else None
         hi = max(x[1] for x in bounds) if bounds else None
+    elif len(seeds) == 1 and (by_trial := _trial_figure(a, b, trials_a, trials_b, seeds, metric,
+                                                        level)):  # fmt: skip
+        out.update(by_trial)
+        lo, hi = by_trial["lo"], by_trial["hi"]
     else:
         keep = [s for s in seeds if a[s]["metrics"].get(metric) is not None
                 and b[s]["metrics"].get(metric) is not None]  # fmt: skip
@@ -350,6 +374,27 @@ def paired_comparison(
             lo, hi = min(boot[0], mean - half), max(boot[1], mean + half)
     out.update(lo=lo, hi=hi, verdict=_verdict(lo, hi, higher_is_better))
     return out
+
+
+def _trial_figure(a, b, trials_a, trials_b, seeds, metric: str, level: float) -> dict | None:
+    """One seed's `TRIAL_FIGURES` figure, a minus b trial by trial; None where the figure is
+    not one of them, no trials are given or no trial has a value for both."""
+    if metric not in TRIAL_FIGURES or trials_a is None or trials_b is None:
+        return None
+    key, total = TRIAL_FIGURES[metric]
+    pairs = np.array([(ra[key], rb[key]) for _, ra, rb in _matched_trials(
+        a, b, trials_a, trials_b, seeds) if ra.get(key) is not None and rb.get(key) is not None],
+        float).reshape(-1, 2)  # fmt: skip
+    if not len(pairs):
+        return None
+    scale = len(pairs) if total else 1  # a total over the trials: n times their mean
+    mean, half = t_interval(pairs[:, 0] - pairs[:, 1], level)
+    va, vb = (float(pairs[:, i].sum() if total else pairs[:, i].mean()) for i in (0, 1))
+    got = {"a": va, "b": vb, "difference": scale * mean, "trial_pairs": len(pairs),
+           "lo": None, "hi": None}  # fmt: skip
+    if half is not None:
+        got.update(lo=scale * (mean - half), hi=scale * (mean + half))
+    return got
 
 
 def paired_time_to_goal(

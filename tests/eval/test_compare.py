@@ -69,3 +69,21 @@ def test_a_lower_is_better_metric_turns_the_verdict_round():
         got = paired_comparison(runs(a, metric), runs(b, metric), metric=metric,
                                 higher_is_better=DIRECTION[metric])  # fmt: skip
         assert got["verdict"] == verdict
+
+
+def test_one_seed_of_a_suite_scenario_pairs_trial_by_trial(tmp_path, capsys):
+    """The interaction suite's protocol runs one seed of fresh-crowd trials: a run-level
+    figure is then compared over the trials, not left without a verdict."""
+    for planner in ("pure_pursuit", "dwa"):
+        argv = ["--world", "frontal_approach", "--peds", "2", "--goals", "3", "--seeds", "1"]
+        assert evaluate([*argv, "--planner", planner, "--out", str(tmp_path / planner),
+                         "--no-progress"]) == 0  # fmt: skip
+    capsys.readouterr()
+    folders = [str(tmp_path / "pure_pursuit"), str(tmp_path / "dwa")]
+    assert compare.main([*folders, "--metric", "spl,mean_jerk"]) == 0
+    cell = [x for x in capsys.readouterr().out.splitlines() if "(1 seeds)" in x][0]
+    parts = cell.split(": ", 1)[1].split("; ")
+    assert [p.split()[0] for p in parts] == ["spl", "mean_jerk"], cell
+    for part in parts:
+        assert part.endswith("(one seed: 3 trials paired)"), part
+        assert any(f" {v} (one seed" in part for v in ("ahead", "level", "behind")), part

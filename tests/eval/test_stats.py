@@ -157,6 +157,36 @@ def test_paired_comparison_of_the_paper_rate_and_of_other_metrics():
     assert one["verdict"] is None  # one seed: no interval for a run-level figure
 
 
+def test_one_seed_compares_a_trial_figure_trial_by_trial():
+    (a,), ta = planner_runs("a", [20], n=8)
+    (b,), tb = planner_runs("b", [20], n=8)
+    spl_a, spl_b = (
+        [1.0, 0.9, 1.0, 0.95, 1.0, 0.9, 1.0, 0.98],
+        [0.7, 0.6, 0.8, 0.7, 0.75, 0.6, 0.8, 0.7],
+    )
+    zone_a, zone_b = [0.0, 0.5, 0.0, 1.0, 0.0, 0.5, 0.0, 0.5], [0.0] * 8
+    for trials, spl, zone in ((ta[a["run_id"]], spl_a, zone_a), (tb[b["run_id"]], spl_b, zone_b)):
+        for i, record in trials.items():
+            record.update(spl=spl[i], intimate_zone_time=zone[i], min_time_to_collision=None)
+    a["metrics"].update(spl=float(np.mean(spl_a)), intimate_zone_time=sum(zone_a))
+    b["metrics"].update(spl=float(np.mean(spl_b)), intimate_zone_time=0.0)
+    got = stats.paired_comparison([a], [b], ta, tb, metric="spl")
+    d = np.subtract(spl_a, spl_b)
+    half = 2.3646 * d.std(ddof=1) / np.sqrt(8)  # t(0.975, 7 degrees of freedom)
+    assert got["trial_pairs"] == 8 and got["verdict"] == "ahead"
+    assert got["difference"] == pytest.approx(d.mean())
+    assert (got["lo"], got["hi"]) == pytest.approx((d.mean() - half, d.mean() + half), rel=1e-4)
+    # a total over the trials (seconds in the intimate zone) scales with the trial count
+    zone = stats.paired_comparison([a], [b], ta, tb, metric="intimate_zone_time",
+                                   higher_is_better=False)  # fmt: skip
+    assert (zone["a"], zone["b"], zone["difference"]) == pytest.approx((2.5, 0.0, 2.5))
+    assert zone["verdict"] == "behind" and zone["lo"] > 0
+    # no trial has a value for both: no trial pairing, no verdict
+    a["metrics"]["mean_min_time_to_collision"] = b["metrics"]["mean_min_time_to_collision"] = 1.0
+    ttc = stats.paired_comparison([a], [b], ta, tb, metric="mean_min_time_to_collision")
+    assert ttc["verdict"] is None and "trial_pairs" not in ttc
+
+
 def test_paired_comparison_refuses_what_is_not_a_pair():
     a, ta = planner_runs("a", [10, 11, 12])
     b, tb = planner_runs("b", [10, 11])
