@@ -20,10 +20,9 @@ how many planner pairs a paired comparison separates. Run from the repository ro
 ``--conditions`` / ``--planners`` run a part (e.g. two processes side by side); with every
 condition and planner the tables are written to
 experiments/results/robustness{,_summary,_pairs}.{md,csv}, otherwise only the runs are made.
-Cost (this machine's figures from the difficulty runs, one worker): about 19 minutes per seed
-for a lock-step or measured condition of all seven planners (PRIEST 11, CrowdSurfer 6), about 7
-for the 0.3 s one (the planners are called every third tick): about 4.2 CPU-hours for the five
-new conditions on three seeds.
+Cost on this 2-core machine, one worker: ``visible`` and ``noisy`` took 72 minutes together
+for all seven planners on three seeds (about 12 minutes a seed per condition); the 0.3 s
+condition calls the planners every third tick and costs less.
 """
 
 import sys
