@@ -34,12 +34,12 @@ eval: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/crowdnav-demo
 
-# The paper's tables and figure, the six-world, imported-scenario and suite sweeps (experiments/);
-# each script resumes where it stopped, so an interrupted run continues.
+# The paper's tables and figure, the six-world, imported-scenario, suite and robustness sweeps
+# (experiments/); each script resumes where it stopped, so an interrupted run continues.
 # After simulator changes: EXPERIMENTS_FLAGS=--fresh; after new weights of some planners:
 # EXPERIMENTS_FLAGS=--fresh-planners=crowdsurfer,drl_vo (the other planners' runs stay).
 EXPERIMENTS := table3_ablation table2_changed_map table1_comparison all_worlds imported_scenarios \
-	compute_time difficulty interaction_suite
+	compute_time difficulty interaction_suite robustness table3_latency
 experiments: $(STAMP)
 	for e in $(EXPERIMENTS); do $(BIN)/python experiments/$$e.py --no-progress $(EXPERIMENTS_FLAGS) || exit 1; done
 

@@ -78,6 +78,10 @@ def variant(label: str, condition: str) -> tuple[str, Variant]:
     return NAME, Variant(f"{label} {condition}", PLANNERS[label], sim=sim, latency=latency)
 
 
+# The variants of this script's own store (the ground-truth runs are the difficulty table's).
+VARIANTS = [variant(label, c)[1] for c in CONDITIONS if c != BASELINE for label in PLANNERS]
+
+
 def main(argv=None) -> str:
     argv = list(sys.argv[1:] if argv is None else argv)
     conditions, argv = subset_option(argv, "--conditions", tuple(KEYS.values()))

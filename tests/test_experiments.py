@@ -28,6 +28,8 @@ DETERMINISTIC = (
     "all_worlds",
     "imported_scenarios",
     "interaction_suite",
+    "robustness",
+    "table3_latency",
 )
 COMMITTED = [n for n in DETERMINISTIC if (RESULTS / f"{n}.md").exists()]
 
@@ -46,7 +48,6 @@ def test_some_results_are_committed():
 
 # One cheap stored run per kind of planner: PRIEST (no weights), and the two with shipped weights,
 # so that new weights without rerun experiments fail here.
-# The difficulty run is one of the standard env (v0); the others ran v1.
 RERUN = [
     ("table3_ablation", "priest_2_it"),
     ("table2_changed_map", "crowdsurfer"),
