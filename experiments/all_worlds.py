@@ -6,7 +6,8 @@ planner is paired against PRIEST on the same seeds. Run from the repository root
     python experiments/all_worlds.py [--workers 2] [--fresh]
 
 Writes experiments/results/all_worlds.{md,csv} and both success rates alone, one column per
-planner, as all_worlds_success.{md,csv}.
+planner, as all_worlds_success.{md,csv}. Cost at env v0: 5.5 core-hours of runs (PRIEST 3.2,
+CrowdSurfer 1.6) on this project's 2-core machine, both cores busy.
 """
 
 from dataclasses import replace
@@ -32,8 +33,7 @@ from common import (
 from crowdnav_bench.world.loader import BUILTIN_WORLDS
 
 NAME = "all_worlds"
-# env v1: the stored runs' env (attentive crowd); their rerun at the standard env v0 drops it.
-GRID = Grid(worlds=list(BUILTIN_WORLDS), peds=[35, 55], modes=[GLOBAL], env_version=1)
+GRID = Grid(worlds=list(BUILTIN_WORLDS), peds=[35, 55], modes=[GLOBAL])
 VARIANTS = [
     Variant("blind", "blind"),
     Variant("pure pursuit", "pure_pursuit"),
