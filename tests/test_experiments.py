@@ -11,11 +11,14 @@ import importlib
 import json
 import shutil
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from crowdnav_bench.eval import RunSpec, iter_run
+from crowdnav_bench.eval.latency import replay_of
+from crowdnav_bench.eval.results import ResultsStore
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 RESULTS = EXPERIMENTS / "results"
@@ -66,6 +69,30 @@ def test_one_stored_run_reruns_bit_for_bit(table, variant):
     assert run["run_id"] == stored["run_id"]
     # Every stored figure reproduced exactly, none missing; figures added since may be new.
     assert {k: run["metrics"].get(k, "missing") for k in stored["metrics"]} == stored["metrics"]
+
+
+# A measured-latency run took its latencies from the clock, so it cannot rerun from its spec;
+# it must replay from the latencies its trial records hold (PRIEST at 2 iterations: 1-4 substeps
+# a call, about a minute).
+REPLAY = [("table3_latency", "priest_2_it")]
+
+
+@pytest.mark.parametrize(("table", "variant"), REPLAY)
+def test_one_stored_measured_run_replays_bit_for_bit(table, variant):
+    store = ResultsStore(RESULTS / table / variant)
+    summary = json.loads((store.out / "summary.json").read_text())
+    stored = min(summary["runs"], key=lambda r: r["spec"]["seed"])
+    spec = RunSpec.from_dict(stored["spec"])
+    every = [RunSpec.from_dict(r) for r in store.read_sweep()["runs"]]
+    trials = store.load(every).trials[spec.run_id]
+    assert len({-(-us // 25000) for t in trials.values() for us in t["latency_us"]}) > 1
+    events = list(iter_run(replace(spec, replay_latency=replay_of(trials))))
+    for event in events[:-1]:
+        replayed = json.loads(json.dumps(event))  # as stored (tuples become lists)
+        replayed.pop("compute_us"), trials[event["trial"]].pop("compute_us")  # the clock's
+        assert replayed == trials[event["trial"]], f"trial {event['trial']}"
+    assert len(events) - 1 == len(trials)
+    assert events[-1]["metrics"] == stored["metrics"]
 
 
 @pytest.mark.parametrize("name", COMMITTED)
