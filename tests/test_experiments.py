@@ -1,8 +1,9 @@
 """The committed experiment results are what the committed scripts give from the shipped weights.
 
 One stored run each of PRIEST, CrowdSurfer and DRL-VO is rerun from scratch and must match its
-stored record bit for bit, and every committed table is rebuilt from the stored runs and must
-match the committed file. A change of weights, planner or simulator code that moves results
+stored record bit for bit, a stored measured-latency run is replayed from its recorded latencies
+and must match too, and every committed table is rebuilt from the stored runs and must match the
+committed file. A change of weights, planner or simulator code that moves results
 therefore fails here until the experiments are rerun (`make experiments
 EXPERIMENTS_FLAGS=--fresh`).
 """
@@ -73,7 +74,7 @@ def test_one_stored_run_reruns_bit_for_bit(table, variant):
 
 # A measured-latency run took its latencies from the clock, so it cannot rerun from its spec;
 # it must replay from the latencies its trial records hold (PRIEST at 2 iterations: 1-4 substeps
-# a call, about a minute).
+# a call, one to three minutes).
 REPLAY = [("table3_latency", "priest_2_it")]
 
 
@@ -89,8 +90,10 @@ def test_one_stored_measured_run_replays_bit_for_bit(table, variant):
     events = list(iter_run(replace(spec, replay_latency=replay_of(trials))))
     for event in events[:-1]:
         replayed = json.loads(json.dumps(event))  # as stored (tuples become lists)
-        replayed.pop("compute_us"), trials[event["trial"]].pop("compute_us")  # the clock's
-        assert replayed == trials[event["trial"]], f"trial {event['trial']}"
+        recorded = dict(trials[event["trial"]])
+        for record in (replayed, recorded):
+            record.pop("compute_us")  # the clock's own; every other field must match
+        assert replayed == recorded, f"trial {event['trial']}"
     assert len(events) - 1 == len(trials)
     assert events[-1]["metrics"] == stored["metrics"]
 
