@@ -39,7 +39,7 @@ demo: $(STAMP)
 # After simulator changes: EXPERIMENTS_FLAGS=--fresh; after new weights of some planners:
 # EXPERIMENTS_FLAGS=--fresh-planners=crowdsurfer,drl_vo (the other planners' runs stay).
 EXPERIMENTS := table3_ablation table2_changed_map table1_comparison all_worlds imported_scenarios \
-	compute_time difficulty interaction_suite robustness table3_latency
+	compute_time difficulty interaction_suite robustness table3_latency perception_tracks
 experiments: $(STAMP)
 	for e in $(EXPERIMENTS); do $(BIN)/python experiments/$$e.py --no-progress $(EXPERIMENTS_FLAGS) || exit 1; done
 
