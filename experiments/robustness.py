@@ -20,9 +20,10 @@ how many planner pairs a paired comparison separates. Run from the repository ro
 ``--conditions`` / ``--planners`` run a part (e.g. two processes side by side); with every
 condition and planner the tables are written to
 experiments/results/robustness{,_summary,_pairs}.{md,csv}, otherwise only the runs are made.
-Cost on this 2-core machine, one worker: ``visible`` and ``noisy`` took 72 minutes together
-for all seven planners on three seeds (about 12 minutes a seed per condition); the 0.3 s
-condition calls the planners every third tick and costs less.
+Cost on this 2-core machine, one worker, all seven planners on three seeds: ``visible`` and
+``noisy`` 72 minutes together; ``measured_3`` 13 minutes and CrowdSurfer's ``from_scan`` plus
+all of ``latency_0.3`` another 13 (a late planner is called only once its command has taken
+effect, so less often).
 """
 
 import sys
