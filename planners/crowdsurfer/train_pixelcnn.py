@@ -45,7 +45,8 @@ from .weights import DEFAULT_WEIGHTS, save_weights
 
 @dataclass(frozen=True)
 class PixelcnnSettings:
-    data: str = str(repo_path("data", "crowdsurfer_oracle"))  # the repository's, not ./data
+    # the repository's data, not ./data; several folders: one comma-separated string
+    data: str = str(repo_path("data", "crowdsurfer_oracle"))
     out_dir: str = str(HERE)  # holds checkpoints/ and curves/
     vqvae_tag: str = ""
     tag: str = ""

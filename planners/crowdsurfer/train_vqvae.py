@@ -40,7 +40,8 @@ from .training import (
 
 @dataclass(frozen=True)
 class VqvaeSettings:
-    data: str = str(repo_path("data", "crowdsurfer_oracle"))  # the repository's, not ./data
+    # the repository's data, not ./data; several folders: one comma-separated string
+    data: str = str(repo_path("data", "crowdsurfer_oracle"))
     out_dir: str = str(HERE)  # holds checkpoints/ and curves/
     tag: str = ""
     num_latents: int = 4

@@ -18,11 +18,13 @@ from crowdnav_bench.eval.cli import main as eval_main
 from crowdnav_bench.planners.crowdsurfer import train_pixelcnn, train_vqvae
 from crowdnav_bench.planners.crowdsurfer.data import collect
 from crowdnav_bench.planners.crowdsurfer.data.dataset import (
+    FOLDER_STRIDE,
     ExpertData,
     keep_shard_fraction,
     load_shards,
     mirror,
     obstacle_ahead,
+    split,
 )
 from crowdnav_bench.planners.crowdsurfer.features import (
     MAP_SIZE,
@@ -284,6 +286,20 @@ def test_collection_summary_and_resume(tiny_data):
     assert again["samples"] == summary["samples"] and again["shards"] == summary["shards"]
 
 
+def test_two_data_folders_load_as_one_with_their_own_validation_shards(tiny_data, tmp_path):
+    out, _ = tiny_data
+    other = tmp_path / "other"
+    shutil.copytree(out, other)
+    one, both = load_shards(out), load_shards(f"{out},{other}")
+    assert len(both) == 2 * len(one)
+    assert np.array_equal(np.unique(both.shard), [0, 1, 2, FOLDER_STRIDE, FOLDER_STRIDE + 1,
+                                                  FOLDER_STRIDE + 2])  # fmt: skip
+    val = split(both)[1]
+    assert np.array_equal(np.unique(val.shard), [0, FOLDER_STRIDE])  # shard 0 of each folder
+    with pytest.raises(FileNotFoundError, match="no expert shards"):
+        load_shards(f"{out},{tmp_path / 'missing'}")
+
+
 def test_preprocessing_identical_in_collection_and_planner(tiny_data, tmp_path):
     """Replays shard 0's trial and captures what the planner feeds its perception net."""
     out, _ = tiny_data
@@ -441,6 +457,23 @@ def test_shipped_prior_passes_an_obstacle_on_both_sides():
     planner.act(scene())
     left, right, _ = sides(planner.debug["prior_samples"])
     assert left >= 5 and right >= 5, (left, right)
+
+
+def test_homotopy_classes_tell_the_sides_of_a_pedestrian_apart():
+    """prior_vs_gaussian.py's class count: left, right and "not passed" are three classes."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "experiments" / "investigations"))
+    from prior_vs_gaussian import homotopy_classes
+
+    def line(y: float, reach: float = 1.0) -> np.ndarray:  # straight ahead at lateral offset y
+        return np.stack([np.linspace(0.0, 4.0 * reach, 50), np.full(50, y)], axis=1)
+
+    dyn_x, dyn_y = np.full((1, 50), 2.0), np.zeros((1, 50))  # a person standing 2 m ahead
+    same_side = np.stack([line(0.5), line(0.6)])
+    assert homotopy_classes(same_side, dyn_x, dyn_y, near=2.0, turn=np.pi / 3) == 1
+    both = np.stack([line(0.5), line(-0.5), line(0.6)])
+    assert homotopy_classes(both, dyn_x, dyn_y, near=2.0, turn=np.pi / 3) == 2
+    short = np.stack([line(0.5), line(-0.5), line(0.3, reach=0.1)])  # stops 1.6 m short
+    assert homotopy_classes(short, dyn_x, dyn_y, near=2.0, turn=np.pi / 3) == 3
 
 
 def test_eval_cli_runs_crowdsurfer_with_the_shipped_weights(tmp_path):

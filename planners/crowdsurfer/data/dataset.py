@@ -25,20 +25,31 @@ class ExpertData:
         return ExpertData(*(getattr(self, k)[idx] for k in self.__dataclass_fields__))
 
 
-def load_shards(directory: str | Path) -> ExpertData:
-    paths = sorted(Path(directory).glob("shard_*.npz"))
-    if not paths:
-        raise FileNotFoundError(
-            f"no expert shards (shard_*.npz) in {directory}; collect them with "
-            f"`python -m crowdnav_bench.planners.crowdsurfer.data.collect --out {directory}`"
-        )
+# Shard ids of the k-th folder given to `load_shards` start at k x this stride: a multiple of
+# `split`'s 10, so each folder keeps its own every-10th validation shards.
+FOLDER_STRIDE = 100_000
+
+
+def load_shards(directories: str | Path) -> ExpertData:
+    """The shards of one folder, or of several given as one comma-separated string (say the
+    35- and 55-pedestrian collections), in folder then shard order."""
+    folders = [Path(d.strip()) for d in str(directories).split(",") if d.strip()]
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ExpertData.__dataclass_fields__}
-    for path in paths:
-        with np.load(path, allow_pickle=False) as data:  # plain arrays only
-            n = len(data["coeffs"])
-            for key in ("occupancy", "pedestrians", "heading", "coeffs"):
-                parts[key].append(data[key])
-        parts["shard"].append(np.full(n, int(path.stem.split("_")[1])))
+    for k, folder in enumerate(folders):
+        paths = sorted(folder.glob("shard_*.npz"))
+        if not paths:
+            raise FileNotFoundError(
+                f"no expert shards (shard_*.npz) in {folder}; collect them with "
+                f"`python -m crowdnav_bench.planners.crowdsurfer.data.collect --out {folder}`"
+            )
+        for path in paths:
+            with np.load(path, allow_pickle=False) as data:  # plain arrays only
+                n = len(data["coeffs"])
+                for key in ("occupancy", "pedestrians", "heading", "coeffs"):
+                    parts[key].append(data[key])
+            parts["shard"].append(np.full(n, k * FOLDER_STRIDE + int(path.stem.split("_")[1])))
+    if not folders:
+        raise FileNotFoundError(f"no data folder named in {str(directories)!r}")
     return ExpertData(**{k: np.concatenate(v) for k, v in parts.items()})
 
 
