@@ -20,6 +20,12 @@
 # experiments' trials there, too close to the ceiling to tell candidates apart; without it they
 # reach 46-93 % (docs/results.md, Table 1).
 #
+# DATA may name several folders, comma-separated. EVAL_WORLDS, FIRST_SEED and EVAL_PLAN set
+# the held-out cells (EVAL_PLAN="" evaluates with the global plan). The retraining on env v0's
+# data (issue 34) selects with the plan on seeds the experiments never use:
+#   OUT=experiments/crowdsurfer_retrain_v0 LATENTS=4 FIRST_SEED=200 EVAL_PLAN= \
+#   EVAL_WORLDS=lobby,cumberland,square \
+#   DATA=data/crowdsurfer_oracle_v0_35,data/crowdsurfer_oracle_v0_55 bash scripts/retrain_crowdsurfer.sh
 # VQ_ARGS, PIXELCNN_ARGS and EVAL_ARGS add arguments to each step (a single-valued option given
 # again overrides; crowdnav-eval's --world and --peds add values instead). A smoke run of the
 # whole script (about 3 minutes):
@@ -35,7 +41,11 @@ OUT=${OUT:-$REPO/experiments/crowdsurfer_retrain}
 LATENTS=${LATENTS:-"2 4"}
 mkdir -p "$OUT"
 OUT=$(realpath "$OUT")
-DATA=$(realpath "$DATA")
+DATA=$(IFS=,; for d in $DATA; do realpath "$d"; done | paste -sd,)  # one folder or a comma list
+# The held-out cells; the defaults are the committed folder's (below).
+EVAL_WORLDS=${EVAL_WORLDS:-cumberland,lobby}
+FIRST_SEED=${FIRST_SEED:-100}
+EVAL_PLAN=${EVAL_PLAN:---no-global-plan}
 
 # 1. VQ-VAE per L (about 5 min each on two threads with the first data set).
 for L in $LATENTS; do
@@ -72,8 +82,8 @@ evaluate() {  # name, extra crowdnav-eval arguments...
     local resume=()
     [ -f "$OUT/eval_$name/sweep.json" ] && resume=(--resume)
     $PY -m crowdnav_bench.eval.cli \
-        --planner crowdsurfer --world cumberland,lobby --peds 35,55 --seeds 3 \
-        --first-seed 100 --no-global-plan --workers 2 --no-progress --out "$OUT/eval_$name" \
+        --planner crowdsurfer --world "$EVAL_WORLDS" --peds 35,55 --seeds 3 \
+        --first-seed "$FIRST_SEED" $EVAL_PLAN --workers 2 --no-progress --out "$OUT/eval_$name" \
         "${resume[@]}" "$@" ${EVAL_ARGS:-}
 }
 evaluate shipped
