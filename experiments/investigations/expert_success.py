@@ -12,7 +12,7 @@ collision, a static collision or a timeout (the env's ``info["outcome"]``); cont
 pedestrians cause do not end it. Planners:
 
 * ``oracle``: `PriestOracle` (privileged, the simulator's future of the crowd; its budget is
-  ``--samples`` x ``--iterations``, default 240 x 16);
+  ``--samples`` x ``--iterations``, default 240 x 16; ``--wall-brake``: its wall governor);
 * ``priest``: plain PRIEST with the ground-truth tracks at constant velocity, at the budget of
   CrowdSurfer's current expert (``--priest-samples`` x ``--priest-iterations``, 160 x 12).
 
@@ -44,7 +44,7 @@ def make_planner(kind: str, args, env):
         return PriestOracle(
             env=env, num_samples=args.samples, iterations=args.iterations,
             robot_motion=args.robot_motion, every=args.every,
-            max_pedestrians=args.max_pedestrians,
+            max_pedestrians=args.max_pedestrians, wall_brake=args.wall_brake,
         )  # fmt: skip
     if kind == "priest":
         from crowdnav_bench.planners.priest import PriestPlanner
@@ -136,7 +136,7 @@ def summarise(kind: str, rows: list[dict], args) -> dict:
 
 # What decides a leg's outcome; a stored leg is reused only where all of these match.
 LEG_SETTINGS = ("seed", "world", "peds", "samples", "iterations", "robot_motion", "every",
-                "max_pedestrians", "priest_samples", "priest_iterations")  # fmt: skip
+                "max_pedestrians", "wall_brake", "priest_samples", "priest_iterations")  # fmt: skip
 
 
 def leg_settings(args) -> dict:
@@ -173,6 +173,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--robot-motion", default="plan", choices=("plan", "parked"))
     p.add_argument("--every", type=int, default=1, help="oracle: planning steps per rollout")
     p.add_argument("--max-pedestrians", type=int, default=20)
+    p.add_argument("--wall-brake", action="store_true", help="oracle: the wall governor")
     p.add_argument("--priest-samples", type=int, default=160)
     p.add_argument("--priest-iterations", type=int, default=12)
     p.add_argument("--workers", type=int, default=1)

@@ -88,3 +88,41 @@ def test_oracle_needs_the_env_and_is_not_a_benchmark_planner():
     obs = {"goal": np.array([3.0, 0.0]), "velocity": np.zeros(2)}
     with pytest.raises(RuntimeError, match="needs the env"):
         oracle.act(obs)
+
+
+# Lobby's west wall has its inner face at x = 0.1 from y = -0.1 to 24.1; facing it from x = 2
+# the robot's disc (0.2 m) has 1.7 m to go.
+FACING_THE_WALL = {"start": (2.0, 10.0, np.pi), "goal": (20.0, 10.0)}
+
+
+def test_wall_gap_is_how_far_the_robot_drives_straight_before_touching_a_wall():
+    env = CrowdNavEnv(world="lobby", num_pedestrians=0)
+    env.reset(seed=0, options=FACING_THE_WALL)
+    oracle = PriestOracle(env=env, wall_brake=True, **SMALL)
+    gap = oracle.wall_gap()
+    assert gap == pytest.approx(1.7, abs=1e-3)
+    for _ in range(100):
+        *_, info = env.step([0.5, 0.0])
+        if info["static_collision"]:
+            break
+    travelled = 2.0 - float(info["pose"][0])
+    assert info["static_collision"] and travelled == pytest.approx(gap, abs=0.06)
+
+
+def test_wall_brake_caps_the_speed_near_a_wall_and_only_there():
+    env = CrowdNavEnv(world="lobby", num_pedestrians=0)
+    obs, _ = env.reset(seed=0, options=FACING_THE_WALL)
+    free = PriestOracle(env=env, **SMALL)
+    braked = PriestOracle(env=env, wall_brake=True, **SMALL)
+    fast = {"velocity": np.array([0.9, 0.0], np.float32)}
+    for planner in (free, braked):
+        planner.reset({"seed": 0})
+    # 1.7 m from the wall the cap (sqrt(2 x 1.6) m/s) is above full speed: nothing changes.
+    assert np.array_equal(free.act(obs | fast), braked.act(obs | fast))
+    while braked.wall_gap() > 0.25:  # creep up to the wall
+        obs, *_ = env.step([0.3, 0.0])
+    for planner in (free, braked):
+        planner.reset({"seed": 0})
+    # The goal is behind: PRIEST alone keeps going; the governor brakes as hard as it may.
+    assert free.act(obs | fast)[0] > 0.85
+    assert braked.act(obs | fast)[0] == pytest.approx(0.9 - 0.1)  # dv_max x control period
