@@ -60,9 +60,10 @@ from .planner import PriestPlanner
 ORACLE_SAMPLES = 240
 ORACLE_ITERATIONS = 16
 ROBOT_MOTIONS = ("plan", "parked")
-# The wall governor (``wall_brake``): the margin (m) it keeps between the robot's edge and a
-# wall when stopped, and the extra half-width (m) of the straight corridor ahead it watches.
-WALL_MARGIN = 0.1
+# The speed governors (``wall_brake``, ``pedestrian_brake``): the margin (m) they keep between
+# the robot's edge and a wall or a person when stopped, and the extra half-width (m) of the
+# straight corridor ahead they watch.
+BRAKE_MARGIN = 0.1
 CORRIDOR_SLACK = 0.1
 
 
@@ -234,9 +235,9 @@ class PriestOracle(PriestPlanner):
     """PRIEST against the simulated future of the crowd (privileged; see the module docstring).
 
     ``env``: the `CrowdNavEnv` it drives in (or attach later); ``robot_motion``, ``every``,
-    ``max_pedestrians``, ``reach_slack``: `CrowdRollout` settings; ``wall_brake``: the wall
-    governor (`wall_gap`); other keywords override `PriestConfig` (default budget
-    ``ORACLE_SAMPLES`` x ``ORACLE_ITERATIONS``).
+    ``max_pedestrians``, ``reach_slack``: `CrowdRollout` settings; ``wall_brake``,
+    ``pedestrian_brake``: the speed governors (`command`); other keywords override
+    `PriestConfig` (default budget ``ORACLE_SAMPLES`` x ``ORACLE_ITERATIONS``).
     """
 
     name = "priest_oracle"
@@ -250,6 +251,7 @@ class PriestOracle(PriestPlanner):
         max_pedestrians: int = 20,
         reach_slack: float = 1.0,
         wall_brake: bool = False,
+        pedestrian_brake: bool = False,
         **overrides: Any,
     ) -> None:
         if config is None:  # the expert's budget unless a config says otherwise
@@ -258,10 +260,11 @@ class PriestOracle(PriestPlanner):
                 "iterations": ORACLE_ITERATIONS,
                 **overrides,
             }
-        self.wall_brake = False  # off for the base class's throw-away compile plan (no env)
+        # Off for the base class's throw-away compile plan (no env yet).
+        self.wall_brake = self.pedestrian_brake = False
         self._beam_dirs: tuple[np.ndarray, np.ndarray] | None = None
         super().__init__(config, **overrides)
-        self.wall_brake = bool(wall_brake)
+        self.wall_brake, self.pedestrian_brake = bool(wall_brake), bool(pedestrian_brake)
         self.predictor = CrowdRollout(
             self.config, self.basis, env, robot_motion, every, max_pedestrians, reach_slack
         )
@@ -272,36 +275,56 @@ class PriestOracle(PriestPlanner):
 
     def wall_gap(self) -> float:
         """How far (m) the robot can drive straight ahead before it touches static geometry:
-        the simulator's scan without the pedestrians (privileged: walls behind people count).
-        A hit in the disc's swept path counts where the disc would touch it; one up to
-        `CORRIDOR_SLACK` beside that path counts at its own distance ahead (a robot that turns
-        a little could meet it)."""
+        the simulator's scan without the pedestrians (privileged: walls behind people count),
+        its hits as points (`gap_ahead`)."""
         sim = self.predictor.env.sim
         if self._beam_dirs is None:  # fpmath, not numpy's SIMD sin/cos: the same bits anywhere
             self._beam_dirs = fpmath.sincos_array(sim.lidar.angles)
         ranges = sim.lidar.scan(sim.robot.pose, np.zeros((0, 2)))
+        hit = ranges < sim.lidar.cfg.range_max
         sin, cos = self._beam_dirs
-        x, y = ranges * cos, ranges * sin
-        radius = self.config.robot_radius
-        ahead = (x > 0.0) & (np.abs(y) < radius + CORRIDOR_SLACK)
-        ahead &= ranges < sim.lidar.cfg.range_max
-        if not np.any(ahead):
-            return math.inf
-        x, y = x[ahead], y[ahead]
-        return float(np.min(x - np.sqrt(np.maximum(radius * radius - y * y, 0.0))))
+        return gap_ahead(ranges[hit] * cos[hit], ranges[hit] * sin[hit], self.config.robot_radius)
+
+    def pedestrian_gap(self) -> float:
+        """How far (m) the robot can drive straight ahead before it touches a pedestrian where
+        they are now (the simulator's positions, privileged), each a disc of PRIEST's
+        ``pedestrian_radius``."""
+        sim = self.predictor.env.sim
+        robot = sim.robot
+        s, c = fpmath.sincos(robot.yaw)
+        dx, dy = sim.ped_pos[:, 0] - robot.x, sim.ped_pos[:, 1] - robot.y
+        x, y = c * dx + s * dy, -s * dx + c * dy
+        cfg = self.config
+        return gap_ahead(x, y, cfg.robot_radius + cfg.pedestrian_radius)
 
     def command(self, result, v0: float, w0: float) -> np.ndarray:
-        """PRIEST's command law, then (with ``wall_brake``) the speed capped to what still stops
-        the robot `WALL_MARGIN` short of the wall ahead when braking at ``dv_max``. PRIEST
-        alone follows a plan that turns back (a goal behind it at a wall) at the plan's own
-        gentle deceleration, and re-planning postpones the stop until the wall is too close:
-        the expert's static collisions of the v0 collection (docs/crowdsurfer.md)."""
+        """PRIEST's command law, then (with ``wall_brake`` / ``pedestrian_brake``) the speed
+        capped to what still stops the robot `BRAKE_MARGIN` short of the wall / the person
+        straight ahead when braking at ``dv_max``. PRIEST alone follows a plan that slows or
+        turns back (a goal behind it at a wall, someone ahead) at the plan's own gentle
+        deceleration, and re-planning postpones the stop until it is too late: the expert's
+        collisions of the v0 collection (docs/crowdsurfer.md, "Expert data")."""
         cmd = super().command(result, v0, w0)
-        if not self.wall_brake:
-            return cmd
+        gaps = [math.inf]
+        if self.wall_brake:
+            gaps.append(self.wall_gap())
+        if self.pedestrian_brake:
+            gaps.append(self.pedestrian_gap())
         cfg = self.config
-        room = max(self.wall_gap() - WALL_MARGIN, 0.0)
-        cap = math.sqrt(2.0 * cfg.dv_max * room)
+        room = max(min(gaps) - BRAKE_MARGIN, 0.0)
+        cap = math.sqrt(2.0 * cfg.dv_max * room) if room < math.inf else math.inf
         fastest_stop = max(min(v0, cfg.v_max) - cfg.dv_max * cfg.control_period, 0.0)
         cmd[0] = max(min(cmd[0], cap), fastest_stop)
         return cmd
+
+
+def gap_ahead(x: np.ndarray, y: np.ndarray, radius: float) -> float:
+    """How far (m) the robot, a disc driving straight along +x, can go before its edge meets a
+    point (x, y) (robot frame) of an obstacle of the combined ``radius``. A point in the swept
+    path counts where the disc would touch it; one up to `CORRIDOR_SLACK` beside that path at
+    its own distance ahead (a robot that turns a little could meet it); inf if none."""
+    ahead = (x > 0.0) & (np.abs(y) < radius + CORRIDOR_SLACK)
+    if not np.any(ahead):
+        return math.inf
+    x, y = x[ahead], y[ahead]
+    return float(np.min(x - np.sqrt(np.maximum(radius * radius - y * y, 0.0))))

@@ -7,7 +7,7 @@ import pytest
 
 from crowdnav_bench.envs.crowd_nav_env import CrowdNavEnv
 from crowdnav_bench.planners.priest import PriestPlanner
-from crowdnav_bench.planners.priest.oracle import PriestOracle, load_state
+from crowdnav_bench.planners.priest.oracle import PriestOracle, gap_ahead, load_state
 from crowdnav_bench.planners.priest.prediction import ConstantVelocity
 from crowdnav_bench.planning import available_planners
 
@@ -126,3 +126,24 @@ def test_wall_brake_caps_the_speed_near_a_wall_and_only_there():
     # The goal is behind: PRIEST alone keeps going; the governor brakes as hard as it may.
     assert free.act(obs | fast)[0] > 0.85
     assert braked.act(obs | fast)[0] == pytest.approx(0.9 - 0.1)  # dv_max x control period
+
+
+def test_gap_ahead_is_where_the_disc_meets_a_point_of_its_corridor():
+    def one(x: float, y: float) -> float:
+        return gap_ahead(np.array([x]), np.array([y]), 0.5)
+
+    assert one(2.0, 0.0) == pytest.approx(1.5)
+    assert one(2.0, 0.3) == pytest.approx(2.0 - 0.4)  # sqrt(0.5^2 - 0.3^2)
+    assert one(2.0, -0.55) == pytest.approx(2.0)  # in the slack beside the swept path
+    assert one(2.0, 0.7) == np.inf and one(-1.0, 0.0) == np.inf
+    assert gap_ahead(np.array([3.0, 2.0]), np.array([0.0, 0.0]), 0.5) == pytest.approx(1.5)
+
+
+def test_pedestrian_gap_measures_to_the_person_ahead():
+    env = CrowdNavEnv(world="lobby", num_pedestrians=35)
+    env.reset(seed=0, options=FACING_THE_WALL)
+    oracle = PriestOracle(env=env, pedestrian_brake=True, **SMALL)
+    robot = env.sim.robot
+    env.sim.ped_pos[:] = [robot.x + 5.0, robot.y]  # everyone behind (the robot faces -x) ...
+    env.sim.ped_pos[0] = [robot.x - 1.2, robot.y]  # ... but one, 1.2 m ahead
+    assert oracle.pedestrian_gap() == pytest.approx(1.2 - 0.5, abs=1e-9)  # 0.2 + 0.3 m discs

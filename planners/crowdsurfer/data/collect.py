@@ -68,8 +68,10 @@ class CollectSettings:
     expert_samples: int = 160
     expert_iterations: int = 12
     expert_every: int = 5  # oracle: planning steps served by one rollout of the crowd
-    # oracle: cap the speed to what stops short of the wall ahead (PriestOracle.wall_gap)
+    # oracle: cap the speed to what stops short of the wall / the person ahead
+    # (PriestOracle.command)
     expert_wall_brake: bool = False
+    expert_pedestrian_brake: bool = False
     control_period: float = 0.1
 
 
@@ -162,8 +164,9 @@ def make_expert(cfg: CollectSettings, env=None):
         if env is None:
             raise ValueError("the oracle expert needs the env it drives in")
         return PriestOracle(
-            env=env, every=cfg.expert_every, wall_brake=cfg.expert_wall_brake, **budget
-        )
+            env=env, every=cfg.expert_every, wall_brake=cfg.expert_wall_brake,
+            pedestrian_brake=cfg.expert_pedestrian_brake, **budget,
+        )  # fmt: skip
     if cfg.expert != "priest":
         raise ValueError(f"expert must be 'priest' or 'oracle', got {cfg.expert!r}")
     from crowdnav_bench.planners.priest import PriestPlanner
