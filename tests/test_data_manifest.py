@@ -10,7 +10,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "scripts" / "data_manifest.py"
 # Committed data sets (data/ is git-ignored; these were added with `git add -f`).
-COMMITTED = ["crowdsurfer_oracle"]
+COMMITTED = ["crowdsurfer_oracle", "crowdsurfer_oracle_v0_35", "crowdsurfer_oracle_v0_55"]
 
 
 @pytest.fixture(scope="module")
