@@ -312,7 +312,7 @@ class PriestOracle(PriestPlanner):
             gaps.append(self.pedestrian_gap())
         cfg = self.config
         room = max(min(gaps) - BRAKE_MARGIN, 0.0)
-        cap = math.sqrt(2.0 * cfg.dv_max * room) if room < math.inf else math.inf
+        cap = math.sqrt(2.0 * cfg.dv_max * room)  # inf with neither governor on
         fastest_stop = max(min(v0, cfg.v_max) - cfg.dv_max * cfg.control_period, 0.0)
         cmd[0] = max(min(cmd[0], cap), fastest_stop)
         return cmd

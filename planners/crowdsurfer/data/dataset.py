@@ -34,6 +34,8 @@ def load_shards(directories: str | Path) -> ExpertData:
     """The shards of one folder, or of several given as one comma-separated string (say the
     35- and 55-pedestrian collections), in folder then shard order."""
     folders = [Path(d.strip()) for d in str(directories).split(",") if d.strip()]
+    if not folders:
+        raise FileNotFoundError(f"no data folder named in {str(directories)!r}")
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ExpertData.__dataclass_fields__}
     for k, folder in enumerate(folders):
         paths = sorted(folder.glob("shard_*.npz"))
@@ -48,8 +50,6 @@ def load_shards(directories: str | Path) -> ExpertData:
                 for key in ("occupancy", "pedestrians", "heading", "coeffs"):
                     parts[key].append(data[key])
             parts["shard"].append(np.full(n, k * FOLDER_STRIDE + int(path.stem.split("_")[1])))
-    if not folders:
-        raise FileNotFoundError(f"no data folder named in {str(directories)!r}")
     return ExpertData(**{k: np.concatenate(v) for k, v in parts.items()})
 
 
